@@ -6,7 +6,7 @@
 #   make test SAN=1   the same under AddressSanitizer + UndefinedBehaviorSanitizer
 #   make valgrind     the test suite (quick subset) under valgrind memcheck
 #   make verify       reproduce the reference values (verify/)
-#   make figures      not built yet: says so and fails
+#   make figures      redraw the paper's Figs. 2, 4 and 6 (figures/README.md)
 #   make bench        benchmarks (bench/README.md explains the figures)
 #   make install      header and pkg-config file under PREFIX (/usr/local)
 
@@ -93,11 +93,11 @@ $(BUILD)/clang/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c $(HDR) | $(B
 	clang $(CSTD) $(OPT) -I. -Itests tests/impl.c $(TEST_SRC) -o $@ $(GSL) $(LIBS)
 
 # Both compilers build and run the suite; the totals are summed.
-test: deps-test $(BUILD)/jamfe $(BUILD)/gcc/test_jamfe $(BUILD)/clang/test_jamfe
+test: deps-test $(BUILD)/jamfe $(addprefix $(BUILD)/gcc/,$(EXAMPLES)) $(BUILD)/gcc/test_jamfe $(BUILD)/clang/test_jamfe
 	@pass=0; fail=0; \
 	for cc in gcc clang; do \
 	  echo "== tests built with $$cc"; \
-	  $(RUNENV) JAMFE_CLI=$(BUILD)/jamfe JAMFE_TMPDIR=$(BUILD)/$$cc ./$(BUILD)/$$cc/test_jamfe $(TESTARGS) | tee $(BUILD)/$$cc/test.log; \
+	  $(RUNENV) JAMFE_CLI=$(BUILD)/jamfe JAMFE_EXAMPLES=$(BUILD)/gcc JAMFE_TMPDIR=$(BUILD)/$$cc ./$(BUILD)/$$cc/test_jamfe $(TESTARGS) | tee $(BUILD)/$$cc/test.log; \
 	  line=$$(grep -E '^[0-9]+ passed, [0-9]+ failed' $(BUILD)/$$cc/test.log | tail -1); \
 	  if [ -z "$$line" ]; then echo "test binary ($$cc) crashed"; fail=$$((fail+1)); continue; fi; \
 	  pass=$$((pass + $$(echo $$line | cut -d' ' -f1))); \
@@ -124,12 +124,10 @@ BENCH = $(patsubst bench/%.c,build/gcc/bench_%,$(wildcard bench/*.c))
 bench: deps-build $(BENCH)
 	@for b in $(BENCH); do ./$$b || exit 1; done
 
-# The paper's figures come after the verify suite of the paper's claims;
-# until then the target says so instead of drawing anything.
-figures:
-	@echo "jamfe: make figures is not built yet (the figures follow the verify suite of the paper's claims);"
-	@echo "       build/jamfe writes the curves as CSV now (README, 'The command line')."
-	@exit 1
+# The paper's figures (figures/README.md is the gallery); `make -j2 figures`
+# runs independent geometries in parallel.
+figures: deps-figures build/jamfe
+	$(MAKE) -C figures JAMFE=$(CURDIR)/build/jamfe
 
 # ---------------------------------------------------------------- install
 install:
