@@ -26,6 +26,12 @@ else
   RUNENV  =
 endif
 
+# OpenBLAS threads: the systems here are small (1e2-1e4 unknowns), and on a
+# loaded machine (make -j2, or two jobs on two cores) its spinning threads
+# made a staggered RVE run 10x slower (14 s single-threaded against > 120 s).
+# Tests, verify and figures run single-threaded; set it yourself to override.
+test valgrind verify figures: export OPENBLAS_NUM_THREADS ?= 1
+
 # Debian packages each group needs (installed by `deps-*` when run as root)
 PKG_BUILD   = gcc make liblapack-dev libopenblas-dev
 PKG_TEST    = $(PKG_BUILD) clang libgsl-dev

@@ -340,7 +340,8 @@ typedef struct jamfe_state {
     int *c_img;     /* [n_slaves] its image (0..26, 13 = master cell) */
     double *c_xi;   /* [2 n_slaves] its natural coordinates */
     int *c_stat;    /* [n_slaves] 0 open, 1 stick, 2 slip */
-    double *c_tN;   /* [n_slaves] normal contact pressure */
+    double *c_tN;   /* [n_slaves] normal contact pressure of this slave's pass (two-pass
+                       contact: on a matching interface each side carries about half) */
     double *c_lam;  /* [3 n_slaves] tangential multiplier (exact stick; 0 with elastic slip) */
 } jamfe_state;
 
@@ -2289,7 +2290,8 @@ static jamfe_result jamfe__assemble(jamfe_model *m, const jamfe_state *s, int wa
                 Ks[nd * (3 + c) + 3 + c] = k;
             }
             W += 0.5 * f * f / k;
-            if (jamfe__scatter(m, nl, rs, (const double(*)[3])Ds, rs_, Ks, want_K, dH, &need) != JAMFE_OK)
+            if (jamfe__scatter(m, nl, rs, (const double(*)[3])Ds, rs_, Ks, want_K, dH, &need) != JAMFE_OK &&
+                need < 0) /* outside the band: widen it, as for contact */
                 return JAMFE_ERR_ARG;
         }
         if (m->n_slaves > 0) {
@@ -3975,7 +3977,7 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
             continue;
         }
         cp.A = m->slave_area[k];
-        has_anchor = s->c_facet[k] >= 0;
+        has_anchor = s->c_facet[k] >= 0 && m->copt.mu > 0; /* no friction: no anchor to couple */
         nl = has_anchor ? 9 : 5;
         jamfe__local(m, sn, 13, rn, D);
         for (a = 0; a < 4; a++) jamfe__local(m, m->facet[4 * c->cur_f[k] + a], c->cur_i[k], rn + 3 + 3 * a, D + 3 + 3 * a);

@@ -13,6 +13,7 @@ void test_periodic(void);
 void test_cli(void);
 void test_geometry(void);
 void test_contact(void);
+void test_hertz(void);
 void test_tutorials(void);
 
 int main(int argc, char **argv)
@@ -29,6 +30,7 @@ int main(int argc, char **argv)
     test_periodic();
     test_geometry();
     test_contact();
+    test_hertz();
     test_cli();
     test_tutorials();
     printf("%d passed, %d failed\n", th_pass, th_fail);

@@ -128,6 +128,20 @@ static void rve_close(rve *r)
     jamfe_model_free(&r->m);
 }
 
+/* volume of the bodies as meshed (chords of the curved sections) / V0 */
+static double mesh_fraction(rve *r)
+{
+    double V = 0, X[24], u[24] = {0}, f[24];
+    int e, a;
+    for (e = 0; e < r->m.mesh.n_hex; e++) {
+        jamfe_hex_info hi;
+        for (a = 0; a < 24; a++) X[a] = r->m.mesh.X[3 * (size_t)r->m.mesh.hex[8 * (size_t)e + a / 3] + a % 3];
+        jamfe_hex8(&r->m.mat, r->m.formulation, X, u, f, NULL, &hi);
+        V += hi.V0;
+    }
+    return V / r->m.V0;
+}
+
 static int keep(void *user, const jamfe_point *pt)
 {
     curve *cv = (curve *)user;
@@ -601,7 +615,7 @@ static void claims_fibres(void)
     static const double Rs[3] = {0, 0.5, 1};
     double kz_square[3];
     curve c, pre, post;
-    double k, c0, sy, Fy;
+    double k, c0, sy, Fy, ys4 = NAN;
     char name[96], note[160];
     int g, j, i;
 
@@ -611,13 +625,42 @@ static void claims_fibres(void)
         for (j = 0; j < 3; j++) {
             rve r;
             rve_open(&r, fibres(geometry, Rs[j], 4));
-            /* zz > 1: the contacts open by Poisson contraction, then uniaxial stress in the fibres */
+            /* zz > 1: the contacts open by Poisson contraction, then uniaxial
+               stress in the fibres: slope E x (fibre area / cell area) */
             c = run(&r, ZZ, 0.01, 10);
             k = slope_branch(&c, ZZ, 0.002, 0.01);
-            snprintf(name, sizeof name, "%s R = %gt zz > 1 slope = phi(R) rho_f^2 E", gname(geometry), Rs[j]);
-            snprintf(note, sizeof note, "phi = %.5f; mesh discretises the section (study below)", phi(Rs[j]));
-            add(name, "proportional to area (text)", phi(Rs[j]) * rho_f() * rho_f() * E, k, 0, 5e-3,
-                "quadratic c0+c1x+c2x^2, F^d in [0.002, 0.01]", note);
+            snprintf(name, sizeof name, "%s R = %gt zz > 1 slope = E x meshed area fraction", gname(geometry), Rs[j]);
+            snprintf(note, sizeof note, "meshed V_f / V0 = %.6f (exact phi rho_f^2 = %.6f)", mesh_fraction(&r),
+                     phi(Rs[j]) * rho_f() * rho_f());
+            add(name, "-", E * mesh_fraction(&r), k, 0, 1e-3, "quadratic c0+c1x+c2x^2, F^d in [0.002, 0.01]", note);
+            if (g == 0 && j > 0) { /* the circle's chords: converge the section, mesh 2, 4, 8 */
+                static const int fm[3] = {2, 4, 8};
+                double v[3], order, ex;
+                int q;
+                for (q = 0; q < 3; q++) {
+                    rve rq;
+                    if (fm[q] == 4) {
+                        v[q] = k / (rho_f() * rho_f() * E);
+                        continue;
+                    }
+                    rve_open(&rq, fibres(geometry, Rs[j], fm[q]));
+                    curve cq = run(&rq, ZZ, 0.01, 10);
+                    v[q] = slope_branch(&cq, ZZ, 0.002, 0.01) / (rho_f() * rho_f() * E);
+                    rve_close(&rq);
+                }
+                snprintf(name, sizeof name, "square R = %gt zz slope / (rho_f^2 E) = phi(R)", Rs[j]);
+                add_study(name, fm, v, phi(Rs[j]), "chords of the curved section: area error O(h^2)");
+                richardson(studies + n_studies - 1, &order, &ex);
+                snprintf(name, sizeof name, "square R = %gt zz > 1 slope = phi(R) rho_f^2 E (mesh-converged)", Rs[j]);
+                snprintf(note, sizeof note, "Richardson from meshes 2, 4, 8 (order %.2f); mesh 4 alone: %.5f phi", order,
+                         v[1] / phi(Rs[j]));
+                add(name, "proportional to area (text)", phi(Rs[j]) * rho_f() * rho_f() * E, ex * rho_f() * rho_f() * E,
+                    0, 1e-3, "as above, extrapolated", note);
+            } else if (Rs[j] == 0) { /* flat faces: the mesh is the exact section */
+                snprintf(name, sizeof name, "%s R = 0 zz > 1 slope = phi(R) rho_f^2 E", gname(geometry));
+                add(name, "proportional to area (text)", rho_f() * rho_f() * E, k, 0, 1e-3,
+                    "quadratic c0+c1x+c2x^2, F^d in [0.002, 0.01]", NULL);
+            }
             if (g == 0) kz_square[j] = k;
             else {
                 snprintf(name, sizeof name, "staggered vs square R = %gt zz slope", Rs[j]);
@@ -631,8 +674,10 @@ static void claims_fibres(void)
                 c = run(&r, mode, 0.01, 10);
                 line(&c, mode, 0.005, 0.01, &c0, &k);
                 snprintf(name, sizeof name, "%s R = %gt %s > 1 late slope / E = 0", gname(geometry), Rs[j], S(mode));
-                add(name, "0 (vanishes)", 0, c.stopped ? NAN : k / E, 1, 1e-6, "line, F^d in [0.005, 0.01]",
-                    c.stopped ? "run stopped before the window" : NULL);
+                snprintf(note, sizeof note, "%s; at 0.01 ds_xx = %.4f p, ds_yy = %.4f p (ds = +p in every normal component when all contacts are open)",
+                         c.stopped ? "run stopped before the window" : "0 exactly once every contact is open", c.s[c.n - 1][XX] / P,
+                         c.s[c.n - 1][YY] / P);
+                add(name, "0 (vanishes)", 0, c.stopped ? NAN : k / E, 1, 1e-6, "line, F^d in [0.005, 0.01]", note);
                 if (g == 1) {
                     for (q = 0; q < c.n; q++)
                         if (c.s[q][mode] > mx) mx = c.s[q][mode];
@@ -650,10 +695,32 @@ static void claims_fibres(void)
                     k = slope0(&pre, sm[i], 0, 4e-5);
                     sy = yield_stress(k, &post, sm[i], 4e-4, 2e-3, &Fy);
                     snprintf(name, sizeof name, "square R = 0 %s yield stress = %smu p", S(sm[i]), i >= 4 ? "rho_f " : "");
-                    snprintf(note, sizeof note, "intersection at F^d = %.3g; ds at 2e-3 = %.4f mu p; pre slope %.4f G",
-                             Fy, post.s[post.n - 1][sm[i]] / (MU * P), k / G());
+                    snprintf(note, sizeof note, "intersection at F^d = %.3g; at 2e-3 ds = %.4f mu p, ds_xx = %.3f p, "
+                             "ds_yy = %.3f p (theory 13.5)", Fy, post.s[post.n - 1][sm[i]] / (MU * P),
+                             post.s[post.n - 1][XX] / P, post.s[post.n - 1][YY] / P);
                     add(name, "mu p", f * MU * P, post.stopped ? NAN : sy, 0, 1e-2,
                         "pre line F^d <= 4e-5 x post parabola [4e-4, 2e-3]", note);
+                    if (i == 0) ys4 = sy / (MU * P);
+                }
+                { /* the in-plane excess: how it depends on the mesh */
+                    static const int fm[3] = {2, 4, 8};
+                    double v[3];
+                    int q;
+                    for (q = 0; q < 3; q++) {
+                        rve rq;
+                        if (fm[q] == 4) {
+                            v[q] = ys4;
+                            continue;
+                        }
+                        rve_open(&rq, fibres(JAMFE_RVE_SQUARE, 0, fm[q]));
+                        pre = run(&rq, XY, 4e-5, 4);
+                        post = run(&rq, XY, 2e-3, 10);
+                        v[q] = yield_stress(slope0(&pre, XY, 0, 4e-5), &post, XY, 4e-4, 2e-3, &Fy) / (MU * P);
+                        rve_close(&rq);
+                    }
+                    add_study("square R = 0 xy yield stress / (mu p)", fm, v, 1,
+                              "in-plane shear compresses the fibres in x and y (ds_xx, ds_yy < 0), less on finer "
+                              "meshes: node-to-surface contact at the sharp corners where four fibres meet");
                 }
             }
             rve_close(&r);
@@ -664,11 +731,11 @@ static void claims_fibres(void)
 /* ------------------------------------------------ mesh-convergence studies */
 static void studies_run(int quick)
 {
-    static const int meshes[3] = {1, 2, 4}, fmeshes[3] = {2, 4, 8};
+    static const int meshes[3] = {1, 2, 4};
     double v[3][4];
     curve c, c2;
     int j;
-    printf("\n== mesh-convergence studies (layers: mesh 1, 2, 4 per t; fibres: 2, 4, 8)\n");
+    printf("\n== mesh-convergence studies of the layers (mesh 1, 2, 4 per t)\n");
     for (j = 0; j < 3; j++) {
         rve Le, Lp, Lm;
         rve_open(&Le, layers(meshes[j], JAMFE_CELL_SUPER, JAMFE_FRICTION_EXACT));
@@ -694,24 +761,7 @@ static void studies_run(int quick)
         add_study("layers xy super vs master, max diff / max s", meshes, d, 0,
                   "master loses the slave nodes that slide off its cell edge: a fraction ~ 1/mesh of the contact");
     }
-    if (quick) return;
-    for (j = 0; j < 3; j++) {
-        rve r;
-        int i;
-        for (i = 0; i < 2; i++) {
-            rve_open(&r, fibres(JAMFE_RVE_SQUARE, i ? 1.0 : 0.5, fmeshes[j]));
-            c = run(&r, ZZ, 0.01, 10);
-            v[j][i] = slope_branch(&c, ZZ, 0.002, 0.01) / (rho_f() * rho_f() * E);
-            rve_close(&r);
-        }
-    }
-    {
-        double a[3] = {v[0][0], v[1][0], v[2][0]}, b[3] = {v[0][1], v[1][1], v[2][1]};
-        add_study("square R = 0.5t zz slope / (rho_f^2 E) = phi", fmeshes, a, phi(0.5),
-                  "chords of the rounded corners: area error O(h^2)");
-        add_study("square R = t zz slope / (rho_f^2 E) = phi", fmeshes, b, phi(1),
-                  "chords of the circle: area error O(h^2)");
-    }
+    (void)quick;
 }
 
 /* ------------------------------------------------------------- reports */
