@@ -19,7 +19,7 @@
 #define EXIT_NO_CONVERGENCE 3
 
 typedef struct options {
-    const char *geometry, *cell, *friction, *out;
+    const char *geometry, *cell, *friction, *out, *restart;
     double R, E, nu, p, mu, delta, slip_tol, strain, t;
     int mesh, points, quiet, n_modes, modes[9];
 } options;
@@ -44,8 +44,11 @@ static const char *usage =
     "  --mode M ...     one or more of xx xy xz yx yy yz zx zy zz, or all (default all)\n"
     "  --strain a       final F^d_ij - delta_ij of each mode, > -1, != 0 (default 0.01)\n"
     "  --points k       output points per mode, integer >= 1 (default 20)\n"
-    "  --out DIR        write DIR/<mode>.csv and the Step C state DIR/stepC.state\n"
-    "                   instead of CSV on standard output\n"
+    "  --out DIR        write DIR/<mode>.csv, the Step C state DIR/stepC.state and\n"
+    "                   VTK snapshots DIR/stepC.vtu, DIR/<mode>.vtu (the super-cell\n"
+    "                   at the last point reached) instead of CSV on standard output\n"
+    "  --restart FILE   start Step D from a Step C state written by --out (the same\n"
+    "                   geometry, mesh, material and contact options: checked)\n"
     "  --quiet          no progress on standard error\n"
     "  --help, --version\n"
     "\n"
@@ -98,6 +101,7 @@ static int parse(int argc, char **argv, options *o)
     o->cell = "super";
     o->friction = "penalty";
     o->out = NULL;
+    o->restart = NULL;
     o->R = 0.0;
     o->E = 2e9;
     o->nu = 0.42;
@@ -156,6 +160,8 @@ static int parse(int argc, char **argv, options *o)
             o->friction = v;
         } else if (!strcmp(a, "--out")) {
             o->out = v;
+        } else if (!strcmp(a, "--restart")) {
+            o->restart = v;
         } else if (!strcmp(a, "--R")) {
             if ((rc = number(a, v, &o->R))) return rc;
             if (o->R < 0 || o->R > 1) return bad(a, v, "R is in units of t and must satisfy 0 <= R <= 1");
@@ -251,13 +257,15 @@ static void metadata(FILE *f, const options *o, const jamfe_model *m, const jamf
     fprintf(f, "#");
     num(f, " strain ", o->strain);
     fprintf(f, " points %d\n", o->points);
-    fprintf(f, "# nodes %d elements %d dofs %d (+9 F components)", m->mesh.n_nodes, m->mesh.n_hex, stc->n_eq);
+    fprintf(f, "# nodes %d elements %d", m->mesh.n_nodes, m->mesh.n_hex);
+    if (stc->n_eq > 0) fprintf(f, " dofs %d (+9 F components)", stc->n_eq);
     num(f, " V0 ", m->V0);
     fprintf(f, "\n# Fh");
     for (i = 0; i < 9; i++) num(f, " ", C->Fh[i]);
     fprintf(f, "\n# sC");
     for (i = 0; i < 9; i++) num(f, " ", C->sC[i]);
-    fprintf(f, "\n# stepC increments %d iterations %d\n", stc->increments, stc->iterations);
+    if (o->restart) fprintf(f, "\n# stepC read from %s\n", o->restart);
+    else fprintf(f, "\n# stepC increments %d iterations %d\n", stc->increments, stc->iterations);
     fprintf(f, "mode,Fd,s_xx,s_xy,s_xz,s_yx,s_yy,s_yz,s_zx,s_zy,s_zz,increments,iterations\n");
     fflush(f);
 }
@@ -345,9 +353,25 @@ int main(int argc, char **argv)
     jamfe_state_init(&C, &m);
     jamfe_state_init(&w, &m);
     memset(&stc, 0, sizeof stc);
-    if (!o.quiet) fprintf(stderr, "jamfe: %s, %d elements; Step C: p = %g\n", o.geometry, m.mesh.n_hex, o.p);
-    r = jamfe_pressurise(&m, &C, o.p, anchor, NULL, &stc);
-    if (r == JAMFE_OK && !o.quiet)
+    if (o.restart) {
+        r = jamfe_state_read(&m, &C, o.restart);
+        if (r != JAMFE_OK) {
+            fprintf(stderr, "jamfe: --restart %s: %s\n", o.restart, m.msg);
+            rc = EXIT_BAD_INPUT; /* missing, corrupt, or from another model: the input is wrong */
+            goto done;
+        }
+        if (fabs(C.sC[0] + o.p) > 1e-9 * (o.p > 0 ? o.p : 1)) { /* s^C = -p I: the file's own p */
+            fprintf(stderr, "jamfe: --restart %s: this state was pressurised at p = %g, not --p %g\n", o.restart,
+                    -C.sC[0], o.p);
+            rc = EXIT_BAD_INPUT;
+            goto done;
+        }
+        if (!o.quiet) fprintf(stderr, "jamfe: Step C state read from %s\n", o.restart);
+    } else {
+        if (!o.quiet) fprintf(stderr, "jamfe: %s, %d elements; Step C: p = %g\n", o.geometry, m.mesh.n_hex, o.p);
+        r = jamfe_pressurise(&m, &C, o.p, anchor, NULL, &stc);
+    }
+    if (r == JAMFE_OK && !o.quiet && !o.restart)
         fprintf(stderr, "jamfe: Step C done: F^h = diag(%.9g, %.9g, %.9g), %d increments, %d iterations\n", C.Fh[0],
                 C.Fh[4], C.Fh[8], stc.increments, stc.iterations);
     if (r != JAMFE_OK) {
@@ -363,7 +387,13 @@ int main(int argc, char **argv)
             goto done;
         }
         snprintf(path, sizeof path, "%s/stepC.state", o.out);
-        if (jamfe_state_write(&m, &C, path) != JAMFE_OK) {
+        if (!o.restart && jamfe_state_write(&m, &C, path) != JAMFE_OK) {
+            fprintf(stderr, "jamfe: %s\n", m.msg);
+            rc = 1;
+            goto done;
+        }
+        snprintf(path, sizeof path, "%s/stepC.vtu", o.out);
+        if (jamfe_write_vtu(&m, &C, path, 1) != JAMFE_OK) {
             fprintf(stderr, "jamfe: %s\n", m.msg);
             rc = 1;
             goto done;
@@ -389,6 +419,13 @@ int main(int argc, char **argv)
         if (r != JAMFE_OK) {
             fprintf(stderr, "jamfe: %s\n", m.msg);
             rc = r == JAMFE_ERR_IO ? 1 : EXIT_NO_CONVERGENCE;
+        }
+        if (o.out) { /* the last point reached (converged, also after a stop) */
+            snprintf(path, sizeof path, "%s/%s.vtu", o.out, jamfe_mode_name(o.modes[i]));
+            if (jamfe_write_vtu(&m, &w, path, 1) != JAMFE_OK) {
+                fprintf(stderr, "jamfe: %s\n", m.msg);
+                rc = 1;
+            }
         }
         if (o.out && fclose(k.csv) != 0) rc = 1;
     }

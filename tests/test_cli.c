@@ -99,6 +99,57 @@ void test_cli(void)
         if (g) fclose(g);
         remove(p1);
         remove(p2);
+        snprintf(p1, sizeof p1, "%s/zz.vtu", dir);
+        remove(p1);
+        snprintf(p1, sizeof p1, "%s/stepC.vtu", dir);
+        remove(p1);
+        remove(dir);
+    }
+    {   /* --restart: Step D from the saved Step C state gives the same rows */
+        static char out2[1 << 16];
+        char dir[512], a1[1024], st[600], csv[600];
+        const char *args = "--geometry layers --mesh 1 --mode xy --strain 0.002 --points 2 --quiet";
+        FILE *f;
+        size_t n;
+        th_path(dir, sizeof dir, "cli_restart");
+        snprintf(a1, sizeof a1, "%s --out %s", args, dir);
+        rc = run(a1, out, sizeof out);
+        snprintf(st, sizeof st, "%s/stepC.state", dir);
+        snprintf(csv, sizeof csv, "%s/xy.csv", dir);
+        f = fopen(csv, "r");
+        n = f ? fread(out2, 1, sizeof out2 - 1, f) : 0;
+        out2[n] = '\0';
+        if (f) fclose(f);
+        snprintf(a1, sizeof a1, "%s --restart %s", args, st);
+        rc = run(a1, out, sizeof out) | rc;
+        th_check(rc == 0 && n > 0 && strstr(out2, strstr(out, "\nxy,") ? strstr(out, "\nxy,") + 1 : "none"),
+                 "cli --restart: the rows equal those of the run that wrote the state", "exit %d", rc);
+        snprintf(a1, sizeof a1, "%s --p 5e4 --restart %s", args, st);
+        rc = run(a1, out, sizeof out);
+        th_check(rc == 2 && strstr(out, "pressurised at p = 101000"), "cli --restart at another --p: exit 2, names p",
+                 "exit %d: %.120s", rc, out);
+        snprintf(a1, sizeof a1, "%s --mu 0.3 --restart %s", args, st);
+        rc = run(a1, out, sizeof out);
+        th_check(rc == 2 && strstr(out, "another model"), "cli --restart with another mu: exit 2, another model",
+                 "exit %d: %.120s", rc, out);
+        f = fopen(st, "r+b"); /* flip a byte in the middle: the checksum must catch it */
+        if (f) {
+            int ch;
+            fseek(f, 200, SEEK_SET);
+            ch = fgetc(f);
+            fseek(f, 200, SEEK_SET);
+            fputc(ch ^ 0x5a, f);
+            fclose(f);
+        }
+        snprintf(a1, sizeof a1, "%s --restart %s", args, st);
+        rc = run(a1, out, sizeof out);
+        th_check(rc == 2 && strstr(out, "--restart"), "cli --restart of a corrupt file: exit 2", "exit %d: %.160s", rc, out);
+        remove(st);
+        remove(csv);
+        snprintf(csv, sizeof csv, "%s/xy.vtu", dir);
+        remove(csv);
+        snprintf(csv, sizeof csv, "%s/stepC.vtu", dir);
+        remove(csv);
         remove(dir);
     }
 }
