@@ -334,9 +334,8 @@ typedef struct claim {
 static claim claims[96];
 static int n_claims;
 
-/* err = |measured - exact| / scale (scale = |exact| unless given) */
-static void add(const char *name, const char *paper, double exact, double measured, double scale, double tol,
-                const char *window, const char *note)
+static claim *entry(const char *name, const char *paper, double exact, double measured, const char *window,
+                    const char *note)
 {
     claim *c = claims + n_claims++;
     snprintf(c->name, sizeof c->name, "%s", name);
@@ -345,6 +344,14 @@ static void add(const char *name, const char *paper, double exact, double measur
     snprintf(c->note, sizeof c->note, "%s", note ? note : "");
     c->exact = exact;
     c->measured = measured;
+    return c;
+}
+
+/* err = |measured - exact| / scale (scale = |exact| unless given) */
+static void add(const char *name, const char *paper, double exact, double measured, double scale, double tol,
+                const char *window, const char *note)
+{
+    claim *c = entry(name, paper, exact, measured, window, note);
     c->err = fabs(measured - exact) / (scale > 0 ? scale : fabs(exact));
     c->tol = tol;
     c->pass = isfinite(measured) && c->err <= tol;
@@ -357,13 +364,7 @@ static void add(const char *name, const char *paper, double exact, double measur
 static void add_le(const char *name, const char *paper, double limit, double measured, const char *window,
                    const char *note)
 {
-    claim *c = claims + n_claims++;
-    snprintf(c->name, sizeof c->name, "%s", name);
-    snprintf(c->paper, sizeof c->paper, "%s", paper);
-    snprintf(c->window, sizeof c->window, "%s", window);
-    snprintf(c->note, sizeof c->note, "%s", note ? note : "");
-    c->exact = limit;
-    c->measured = measured;
+    claim *c = entry(name, paper, limit, measured, window, note);
     c->err = measured / limit;
     c->tol = 1;
     c->pass = isfinite(measured) && measured <= limit;
