@@ -616,7 +616,7 @@ static void claims_fibres(void)
     static const double Rs[3] = {0, 0.5, 1};
     double kz_square[3];
     curve c, pre, post;
-    double k, c0, sy, Fy, ys4 = NAN;
+    double k, c0, sy, Fy, ys4[2] = {NAN, NAN};
     char name[96], note[160];
     int g, j, i;
 
@@ -701,27 +701,33 @@ static void claims_fibres(void)
                              post.s[post.n - 1][XX] / P, post.s[post.n - 1][YY] / P);
                     add(name, "mu p", f * MU * P, post.stopped ? NAN : sy, 0, 1e-2,
                         "pre line F^d <= 4e-5 x post parabola [4e-4, 2e-3]", note);
-                    if (i == 0) ys4 = sy / (MU * P);
+                    if (i == 0) ys4[0] = sy / (MU * P);
+                    if (i == 2) ys4[1] = sy / (MU * P);
                 }
-                { /* the in-plane excess: how it depends on the mesh */
-                    static const int fm[3] = {2, 4, 8};
-                    double v[3];
-                    int q;
+                { /* mesh dependence of the yield: in-plane (xy) and out-of-plane (zx) */
+                    static const int fm[3] = {2, 4, 8}, ym[2] = {XY, ZX};
+                    double v[2][3];
+                    int q, y;
                     for (q = 0; q < 3; q++) {
                         rve rq;
                         if (fm[q] == 4) {
-                            v[q] = ys4;
+                            v[0][q] = ys4[0];
+                            v[1][q] = ys4[1];
                             continue;
                         }
                         rve_open(&rq, fibres(JAMFE_RVE_SQUARE, 0, fm[q]));
-                        pre = run(&rq, XY, 4e-5, 4);
-                        post = run(&rq, XY, 2e-3, 10);
-                        v[q] = yield_stress(slope0(&pre, XY, 0, 4e-5), &post, XY, 4e-4, 2e-3, &Fy) / (MU * P);
+                        for (y = 0; y < 2; y++) {
+                            pre = run(&rq, ym[y], 4e-5, 4);
+                            post = run(&rq, ym[y], 2e-3, 10);
+                            v[y][q] = yield_stress(slope0(&pre, ym[y], 0, 4e-5), &post, ym[y], 4e-4, 2e-3, &Fy) / (MU * P);
+                        }
                         rve_close(&rq);
                     }
-                    add_study("square R = 0 xy yield stress / (mu p)", fm, v, 1,
-                              "in-plane shear compresses the fibres in x and y (ds_xx, ds_yy < 0), less on finer "
-                              "meshes: node-to-surface contact at the sharp corners where four fibres meet");
+                    add_study("square R = 0 xy yield stress / (mu p)", fm, v[0], 1,
+                              "in-plane shear compresses the fibres in x and y (ds_xx, ds_yy < 0), by an amount that "
+                              "changes with the mesh (theory 13.5)");
+                    add_study("square R = 0 zx yield stress / (mu p)", fm, v[1], 1,
+                              "out-of-plane: no such compression; the tolerance 1e-2 covers the spread");
                 }
             }
             rve_close(&r);
