@@ -8,6 +8,9 @@
 #   make verify       reproduce the reference values (verify/)
 #   make figures      redraw the paper's Figs. 2, 4 and 6 (figures/README.md)
 #   make bench        benchmarks (bench/README.md explains the figures)
+#   make crosscheck   jamfe against CalculiX on the layered RVE (crosscheck/README.md)
+#   make check        the tests under ASan+UBSan, valgrind, cppcheck and clang-tidy
+#   make fuzz         libFuzzer on the restart reader (FUZZ_SECONDS, default 60)
 #   make install      header and pkg-config file under PREFIX (/usr/local)
 
 PREFIX  ?= /usr/local
@@ -35,14 +38,14 @@ test valgrind verify figures: export OPENBLAS_NUM_THREADS ?= 1
 # Debian packages each group needs (installed by `deps-*` when run as root)
 PKG_BUILD   = gcc make liblapack-dev libopenblas-dev
 PKG_TEST    = $(PKG_BUILD) clang libgsl-dev
-PKG_CHECK   = $(PKG_TEST) valgrind
+PKG_CHECK   = $(PKG_TEST) valgrind cppcheck clang-tidy
 PKG_FIGURES = $(PKG_TEST) gnuplot-nox
 
 TEST_SRC    = $(wildcard tests/test_*.c)
 EXAMPLES    = $(filter-out jamfe,$(patsubst examples/%.c,%,$(wildcard examples/*.c)))
 HDR         = jamfe.h
 
-.PHONY: all test valgrind verify bench figures install uninstall clean deps-build deps-test deps-check deps-figures
+.PHONY: all test valgrind verify bench figures crosscheck lint fuzz check install uninstall clean deps-build deps-test deps-check deps-figures
 
 all: deps-build $(BUILD)/jamfe $(addprefix $(BUILD)/gcc/,$(EXAMPLES))
 
@@ -89,7 +92,7 @@ $(BUILD)/gcc/%: examples/%.c $(HDR) | $(BUILD)/gcc/.dir
 	gcc $(CSTD) $(OPT) -I. $< -o $@ $(LIBS)
 
 # the command-line program of spec section 8
-$(BUILD)/jamfe: examples/jamfe.c $(HDR) | $(BUILD)/gcc/.dir
+$(BUILD)/jamfe: examples/jamfe.c examples/jamfe_inp.h $(HDR) | $(BUILD)/gcc/.dir
 	gcc $(CSTD) $(OPT) -I. $< -o $@ $(LIBS)
 
 $(BUILD)/gcc/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c $(HDR) | $(BUILD)/gcc/.dir
@@ -134,6 +137,37 @@ bench: deps-build $(BENCH)
 # runs independent geometries in parallel.
 figures: deps-figures build/jamfe
 	$(MAKE) -C figures JAMFE=$(CURDIR)/build/jamfe
+
+# ---------------------------------------------------------------- interop, checks
+crosscheck: deps-build
+	sh crosscheck/run.sh
+
+# Static analysis of the implementation (the header compiled with
+# JAMFE_IMPLEMENTATION). Chosen warnings, all errors: cppcheck's warning,
+# performance and portability classes; clang-tidy's clang-analyzer-* and
+# bugprone-*, without bugprone-easily-swappable-parameters (the API takes
+# (node, comp) and (i, j) pairs by design), bugprone-narrowing-conversions
+# and bugprone-implicit-widening-of-multiplication-result (int indices into
+# arrays sized with size_t casts where it matters), and the C11 Annex K
+# "use memcpy_s" advice (not C99).
+TIDY_CHECKS = -*,clang-analyzer-*,bugprone-*,-bugprone-easily-swappable-parameters,-bugprone-narrowing-conversions,-bugprone-implicit-widening-of-multiplication-result,-clang-analyzer-security.insecureAPI.DeprecatedOrUnsafeBufferHandling
+lint: | build/gcc/.dir
+	@printf '#define JAMFE_IMPLEMENTATION\n#include "jamfe.h"\n' > build/gcc/lint.c
+	cppcheck --std=c99 --enable=warning,performance,portability --error-exitcode=1 --inline-suppr --quiet -I. build/gcc/lint.c
+	clang-tidy build/gcc/lint.c -header-filter='jamfe\.h' --checks='$(TIDY_CHECKS)' --warnings-as-errors='*' --quiet -- -std=c99 -I$(CURDIR)
+
+FUZZ_SECONDS ?= 60
+fuzz: build/jamfe | build/gcc/.dir
+	mkdir -p build/fuzz/corpus
+	clang -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -I. tests/fuzz/restart.c -o build/fuzz/restart $(LIBS)
+	build/jamfe --geometry layers --mesh 1 --mode xy --points 1 --quiet --out build/fuzz/seed
+	cp build/fuzz/seed/stepC.state build/fuzz/corpus/seed.state
+	cd build/fuzz && OPENBLAS_NUM_THREADS=1 ./restart -max_total_time=$(FUZZ_SECONDS) corpus
+
+check: deps-check
+	$(MAKE) test SAN=1
+	$(MAKE) valgrind
+	$(MAKE) lint
 
 # ---------------------------------------------------------------- install
 install:

@@ -676,7 +676,7 @@ JAMFE_API jamfe_result jamfe_linsys_init(jamfe_linsys *ls, int n, int nb, int ki
     ls->n = n;
     ls->nb = nb;
     ls->kind = kind;
-    nt = (size_t)(n + nb);
+    nt = (size_t)n + (size_t)nb;
     if (kind == JAMFE_LINSOLVE_BANDED) {
         if (kl < 0 || ku < 0) return JAMFE_ERR_ARG;
         if (kl > n - 1) kl = n - 1;
@@ -708,7 +708,7 @@ oom:
 
 JAMFE_API void jamfe_linsys_zero(jamfe_linsys *ls)
 {
-    size_t nt = (size_t)(ls->n + ls->nb);
+    size_t nt = (size_t)ls->n + (size_t)ls->nb;
     if (ls->kind == JAMFE_LINSOLVE_BANDED) {
         memset(ls->a, 0, sizeof(double) * (size_t)ls->ldab * (size_t)ls->n);
         memset(ls->B, 0, sizeof(double) * (size_t)ls->n * (size_t)ls->nb);
@@ -2119,8 +2119,8 @@ static jamfe_result jamfe__number(jamfe_model *m, const jamfe_solver_opts *o)
     JAMFE_FREE(w->R);
     JAMFE_FREE(w->dx);
     jamfe_linsys_free(&w->ls);
-    w->R = (double *)jamfe__calloc((size_t)(neq + nb), sizeof(double));
-    w->dx = (double *)jamfe__calloc((size_t)(neq + nb), sizeof(double));
+    w->R = (double *)jamfe__calloc((size_t)neq + (size_t)nb, sizeof(double));
+    w->dx = (double *)jamfe__calloc((size_t)neq + (size_t)nb, sizeof(double));
     r = JAMFE_ERR_ALLOC;
     if (!w->R || !w->dx) goto done;
     r = JAMFE_OK;
@@ -2274,7 +2274,7 @@ static jamfe_result jamfe__assemble(jamfe_model *m, const jamfe_state *s, int wa
                 return JAMFE_ERR_ARG; /* an element outside the band: a bug */
         }
         for (e = 0; e < m->n_springs; e++) { /* stabilising springs: independent components */
-            int c = m->spring_comp[e], rs[6], nl = m->spring_node[e][1] >= 0 ? 2 : 1, nd = 3 * nl, q, j2;
+            int c = m->spring_comp[e], rs[6] = {0}, nl = m->spring_node[e][1] >= 0 ? 2 : 1, nd = 3 * nl, q, j2;
             double Ds[6][3], rs_[6] = {0}, Ks[36] = {0}, f = jamfe_spring_force(m, s, e), k = m->spring_k[e];
             memset(Ds, 0, sizeof Ds);
             for (q = 0; q < nd; q++) rs[q] = m->spring_node[e][q / 3];
@@ -2560,7 +2560,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
 {
     jamfe__work *w = (jamfe__work *)m->work;
     jamfe_solver_opts o;
-    jamfe_solver_stats dummy;
+    jamfe_solver_stats dummy = {0};
     jamfe_solver_stats *st = stats ? stats : &dummy;
     size_t n3 = 3 * (size_t)m->mesh.n_nodes;
     double t0, Hb[9], Pb[9], *fb;
@@ -2568,7 +2568,6 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     jamfe_result r = JAMFE_OK;
     char why[200];
     jamfe__defaults(opts, &o);
-    memset(&dummy, 0, sizeof dummy);
     t0 = jamfe__now(&o);
     if (!(lambda_end <= 1.0) || !(lambda_end >= s->lambda))
         return jamfe__fail(m, JAMFE_ERR_ARG, "lambda_end %g outside [lambda = %g, 1]", lambda_end, s->lambda);

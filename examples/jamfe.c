@@ -14,12 +14,13 @@
 #include <time.h>
 #define JAMFE_IMPLEMENTATION
 #include "jamfe.h"
+#include "jamfe_inp.h"
 
 #define EXIT_BAD_INPUT 2
 #define EXIT_NO_CONVERGENCE 3
 
 typedef struct options {
-    const char *geometry, *cell, *friction, *out, *restart;
+    const char *geometry, *cell, *friction, *out, *restart, *export_inp;
     double R, E, nu, p, mu, delta, slip_tol, strain, t;
     int mesh, points, quiet, n_modes, modes[9];
 } options;
@@ -49,6 +50,10 @@ static const char *usage =
     "                   at the last point reached) instead of CSV on standard output\n"
     "  --restart FILE   start Step D from a Step C state written by --out (the same\n"
     "                   geometry, mesh, material and contact options: checked)\n"
+    "  --export-inp FILE  write the model as an Abaqus/CalculiX deck (after Step C,\n"
+    "                   for F^h: gap closure, dead load -p I, the first --mode to\n"
+    "                   --strain in --points increments; C3D8, or $JAMFE_INP_ELEMENT)\n"
+    "                   and exit without Step D (crosscheck/README.md)\n"
     "  --quiet          no progress on standard error\n"
     "  --help, --version\n"
     "\n"
@@ -102,6 +107,7 @@ static int parse(int argc, char **argv, options *o)
     o->friction = "penalty";
     o->out = NULL;
     o->restart = NULL;
+    o->export_inp = NULL;
     o->R = 0.0;
     o->E = 2e9;
     o->nu = 0.42;
@@ -160,6 +166,8 @@ static int parse(int argc, char **argv, options *o)
             o->friction = v;
         } else if (!strcmp(a, "--out")) {
             o->out = v;
+        } else if (!strcmp(a, "--export-inp")) {
+            o->export_inp = v;
         } else if (!strcmp(a, "--restart")) {
             o->restart = v;
         } else if (!strcmp(a, "--R")) {
@@ -377,6 +385,27 @@ int main(int argc, char **argv)
     if (r != JAMFE_OK) {
         fprintf(stderr, "jamfe: Step C did not converge: %s\n", m.msg);
         rc = EXIT_NO_CONVERGENCE;
+        goto done;
+    }
+    if (o.export_inp) { /* the deck of the same model, F^h from this Step C; no Step D */
+        jamfe_inp_opts io;
+        char msg[256];
+        memset(&io, 0, sizeof io);
+        io.p = o.p;
+        io.mu = o.mu;
+        io.mode = o.modes[0];
+        io.strain = o.strain;
+        io.increments = o.points;
+        io.element = getenv("JAMFE_INP_ELEMENT");
+        io.Fh = C.Fh;
+        io.ghost = !(getenv("JAMFE_INP_GHOST") && !strcmp(getenv("JAMFE_INP_GHOST"), "0"));
+        io.force_control = getenv("JAMFE_INP_FORCE") && !strcmp(getenv("JAMFE_INP_FORCE"), "1");
+        io.title = "written by jamfe --export-inp";
+        if (jamfe_inp_write(&m, o.export_inp, &io, msg, sizeof msg) != 0) {
+            fprintf(stderr, "jamfe: %s\n", msg);
+            rc = 1;
+        } else if (!o.quiet)
+            fprintf(stderr, "jamfe: wrote %s (mode %s)\n", o.export_inp, jamfe_mode_name(o.modes[0]));
         goto done;
     }
     if (o.out) {
