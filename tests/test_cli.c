@@ -1,8 +1,82 @@
 /* The command-line program (spec section 8): options, exit codes, CSV. */
 #define _POSIX_C_SOURCE 200809L
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
 #include "harness.h"
+
+/* Complete CSV rows (13 fields, newline-terminated) in a file; -1 if a row
+   is malformed or the file does not end with a newline. */
+static int csv_rows(const char *path)
+{
+    char line[4096];
+    int rows = 0, bad = 0, last_nl = 1;
+    FILE *f = fopen(path, "r");
+    if (!f) return 0;
+    while (fgets(line, sizeof line, f)) {
+        int commas = 0;
+        char *c;
+        last_nl = strchr(line, '\n') != NULL;
+        if (line[0] == '#' || !strncmp(line, "mode,", 5)) continue;
+        for (c = line; *c; c++) commas += *c == ',';
+        if (commas != 12 || !last_nl) bad = 1;
+        else rows++;
+    }
+    fclose(f);
+    return bad || !last_nl ? -1 : rows;
+}
+
+/* Kill a long run with SIGKILL once it has written some rows: what is on
+   disk must be whole rows, and the Step C restart file complete (it reads
+   back) or absent, never half-written under its name. */
+static void killed_run(void)
+{
+    char dir[512], csv[600], st[600], cmd[1400];
+    const char *cli = getenv("JAMFE_CLI");
+    pid_t pid;
+    int rows = 0, i, status = 0;
+    struct timespec nap = {0, 50000000};
+    th_path(dir, sizeof dir, "cli_killed");
+    snprintf(csv, sizeof csv, "%s/xy.csv", dir);
+    snprintf(st, sizeof st, "%s/stepC.state", dir);
+    remove(csv);
+    remove(st);
+    pid = fork();
+    if (pid == 0) {
+        execl(cli ? cli : "build/jamfe", "jamfe", "--geometry", "layers", "--mesh", "2", "--mode", "xy", "--points",
+              "400", "--quiet", "--out", dir, (char *)NULL);
+        _exit(127);
+    }
+    for (i = 0; i < 1200 && pid > 0 && rows < 3; i++) { /* up to 60 s for three rows */
+        nanosleep(&nap, NULL);
+        rows = csv_rows(csv);
+        if (waitpid(pid, &status, WNOHANG) == pid) {
+            pid = -1;
+            break;
+        }
+    }
+    if (pid > 0) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &status, 0);
+    }
+    th_check(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL && rows >= 3, "cli killed mid-run (SIGKILL) after rows",
+             "signalled %d, %d rows seen", WIFSIGNALED(status), rows);
+    rows = csv_rows(csv);
+    th_check(rows >= 3, "cli killed: the rows on disk are whole (13 fields, newline-terminated)", "%d rows", rows);
+    snprintf(cmd, sizeof cmd, "%s --geometry layers --mesh 2 --mode xy --points 1 --quiet --restart %s > /dev/null 2>&1",
+             cli ? cli : "build/jamfe", st);
+    {
+        FILE *f = fopen(st, "rb");
+        int ok = !f || system(cmd) == 0;
+        th_check(ok, "cli killed: the restart file is complete (reads back) or absent", "%s", f ? "present, reads" : "absent");
+        if (f) fclose(f);
+    }
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0) printf("  (could not remove %s)\n", dir);
+}
 
 /* Run the CLI with args; returns its exit status and its stdout+stderr. */
 static int run(const char *args, char *out, size_t len)
@@ -28,6 +102,7 @@ static int run(const char *args, char *out, size_t len)
 
 void test_cli(void)
 {
+    killed_run();
     static char out[1 << 16];
     static const struct {
         const char *args, *fragment;
