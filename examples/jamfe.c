@@ -244,6 +244,8 @@ static void metadata(FILE *f, const options *o, const jamfe_model *m, const jamf
     int i;
     fprintf(f, "# jamfe %s\n# command:", JAMFE_VERSION_STRING);
     for (i = 0; i < argc; i++) fprintf(f, " %s", argv[i]);
+    /* threaded BLAS sums in another order: bit-identical reruns need the same count */
+    fprintf(f, "\n# OPENBLAS_NUM_THREADS %s", getenv("OPENBLAS_NUM_THREADS") ? getenv("OPENBLAS_NUM_THREADS") : "unset");
     fprintf(f, "\n# geometry %s", o->geometry);
     num(f, " R ", o->R);
     num(f, " delta ", o->delta);

@@ -180,6 +180,15 @@ void test_cli(void)
         remove(p1);
         remove(dir);
     }
+    {   /* reproducibility: the same command twice gives the same bytes */
+        static char again[1 << 16];
+        const char *args = "--geometry square --R 0.5 --mesh 2 --mode xy zz --strain 0.002 --points 4 --quiet";
+        int rc2;
+        rc = run(args, out, sizeof out);
+        rc2 = run(args, again, sizeof again);
+        th_check(rc == 0 && rc2 == 0 && strlen(out) > 200 && !strcmp(out, again),
+                 "cli: a repeated run gives bit-identical CSV and metadata", "exit %d/%d, %zu bytes", rc, rc2, strlen(out));
+    }
     {   /* --restart: Step D from the saved Step C state gives the same rows */
         static char out2[1 << 16];
         char dir[512], a1[1024], st[600], csv[600];
