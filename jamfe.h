@@ -3400,9 +3400,9 @@ JAMFE_API jamfe_result jamfe_write_vtu(jamfe_model *m, const jamfe_state *s, con
         int *st = (int *)jamfe__calloc((size_t)nn, sizeof(int));
         double *pc = (double *)jamfe__calloc((size_t)nn, sizeof(double));
         if (st && pc) {
-            for (i = 0; i < m->n_slaves; i++) {
-                st[m->slave[i]] = s->c_stat[i];
-                pc[m->slave[i]] = s->c_tN[i];
+            for (i = 0; i < m->n_slaves; i++) { /* a node with a slave per face: the largest */
+                if (s->c_stat[i] > st[m->slave[i]]) st[m->slave[i]] = s->c_stat[i];
+                if (s->c_tN[i] > pc[m->slave[i]]) pc[m->slave[i]] = s->c_tN[i];
             }
             fprintf(f, "<DataArray type=\"Int32\" Name=\"contact_status\" format=\"ascii\">\n");
             for (im = 0; im < ni; im++)
@@ -3639,9 +3639,11 @@ struct jamfe__cwork {
     int *stat;         /* [n_slaves] status of the last assembly */
     double *tN;        /* [n_slaves] pressure of the last assembly */
     double *ns;        /* [3 n_slaves] current outward normal of the slave's own surface */
+    double *te;        /* [3 n_slaves] at a sharp edge: unit direction along the slave's face,
+                          away from the edge (reference); 0 elsewhere */
     int *sbody;        /* [n_slaves] body of each slave */
     double *tT;        /* [4 n_slaves] tangential traction and elastic slip of the last assembly */
-    int *slot;         /* [n_nodes] slave index of a node, -1 */
+    int *fslave;       /* [4 n_facets] slave of each facet corner */
 };
 typedef struct jamfe__cwork jamfe__cwork;
 
@@ -3659,7 +3661,8 @@ static void jamfe__cwork_free(struct jamfe__cwork *c)
     JAMFE_FREE(c->ns);
     JAMFE_FREE(c->sbody);
     JAMFE_FREE(c->tT);
-    JAMFE_FREE(c->slot);
+    JAMFE_FREE(c->fslave);
+    JAMFE_FREE(c->te);
     JAMFE_FREE(c);
 }
 
@@ -3683,7 +3686,8 @@ static void jamfe__local(const jamfe_model *m, int n, int im, int r[3], double D
 
 JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_opts *o)
 {
-    int *mark, f, k, ns = 0;
+    int *mark, *next, *fsl, f, k, i, ns = 0;
+    double *nsum;
     double area = 0;
     jamfe__work *w = (jamfe__work *)m->work;
     jamfe__cwork *c;
@@ -3698,8 +3702,23 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     m->copt = *o;
     if (m->copt.slip_tol == 0) m->copt.slip_tol = 5e-4;
     if (m->copt.penalty == 0) m->copt.penalty = 10.0;
-    mark = (int *)jamfe__calloc((size_t)m->mesh.n_nodes, sizeof(int));
-    if (!mark) return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
+    /* Slaves: one per node and face. A node on a sharp edge of a body (the
+       corners of square fibres) gets one slave for each face, with that
+       face's normal and tributary area; facets meet in one face when their
+       normals are within 60 degrees (curved, faceted surfaces stay one face).
+       A single slave there would have a diagonal normal, match the faces of
+       both neighbours and press its whole area on whichever the search met
+       first. */
+    mark = (int *)jamfe__calloc((size_t)m->mesh.n_nodes + 8 * (size_t)m->n_facets, sizeof(int));
+    fsl = (int *)jamfe__calloc(4 * (size_t)m->n_facets + 1, sizeof(int));
+    nsum = (double *)jamfe__calloc(12 * (size_t)m->n_facets + 1, sizeof(double));
+    if (!mark || !fsl || !nsum) {
+        JAMFE_FREE(mark);
+        JAMFE_FREE(fsl);
+        JAMFE_FREE(nsum);
+        return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
+    }
+    next = mark + m->mesh.n_nodes; /* [4 n_facets] next slave of the same node */
     for (k = 0; k < m->mesh.n_nodes; k++) mark[k] = -1;
     JAMFE_FREE(m->slave);
     JAMFE_FREE(m->slave_area);
@@ -3707,6 +3726,8 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     m->slave_area = (double *)jamfe__calloc(4 * (size_t)m->n_facets, sizeof(double));
     if (!m->slave || !m->slave_area) {
         JAMFE_FREE(mark);
+        JAMFE_FREE(fsl);
+        JAMFE_FREE(nsum);
         return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
     }
     for (f = 0; f < m->n_facets; f++) {
@@ -3724,14 +3745,25 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
         A = 0.5 * sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]); /* planar quad: half the diagonals' cross */
         area += A;
         for (k = 0; k < 4; k++) {
-            if (mark[q[k]] < 0) {
-                mark[q[k]] = ns;
-                m->slave[ns++] = q[k];
+            int sl;
+            for (sl = mark[q[k]]; sl >= 0; sl = next[sl]) { /* a face of this node within 60 degrees */
+                const double *v = nsum + 3 * (size_t)sl;
+                double dot = v[0] * cr[0] + v[1] * cr[1] + v[2] * cr[2];
+                if (dot > 0.5 * sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * 2 * A) break;
             }
-            m->slave_area[mark[q[k]]] += 0.25 * A;
+            if (sl < 0) {
+                sl = ns++;
+                m->slave[sl] = q[k];
+                next[sl] = mark[q[k]];
+                mark[q[k]] = sl;
+            }
+            for (i = 0; i < 3; i++) nsum[3 * (size_t)sl + i] += cr[i];
+            m->slave_area[sl] += 0.25 * A;
+            fsl[4 * f + k] = sl;
         }
     }
     JAMFE_FREE(mark);
+    JAMFE_FREE(nsum);
     m->n_slaves = ns;
     m->h_contact = m->n_facets > 0 ? sqrt(area / m->n_facets) : m->lchar;
     m->eps_n = m->copt.penalty * m->mat.E / m->h_contact;
@@ -3740,7 +3772,11 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
        traction (augmented Lagrangian), so the elastic slip is driven to zero */
     if (m->copt.friction == JAMFE_FRICTION_EXACT) m->s_slip *= 0.01;
     c = (jamfe__cwork *)jamfe__calloc(1, sizeof *c);
-    if (!c) return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
+    if (!c) {
+        JAMFE_FREE(fsl);
+        return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
+    }
+    c->fslave = fsl;
     c->x = (double *)jamfe__calloc(3 * (size_t)m->mesh.n_nodes, sizeof(double));
     c->cur_f = (int *)jamfe__calloc((size_t)ns, sizeof(int));
     c->cur_i = (int *)jamfe__calloc((size_t)ns, sizeof(int));
@@ -3748,20 +3784,69 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     c->stat = (int *)jamfe__calloc((size_t)ns, sizeof(int));
     c->tN = (double *)jamfe__calloc((size_t)ns, sizeof(double));
     c->ns = (double *)jamfe__calloc(3 * (size_t)ns, sizeof(double));
-    c->slot = (int *)jamfe__calloc((size_t)m->mesh.n_nodes, sizeof(int));
     c->sbody = (int *)jamfe__calloc((size_t)ns, sizeof(int));
     c->tT = (double *)jamfe__calloc(4 * (size_t)ns, sizeof(double));
-    if (!c->x || !c->cur_f || !c->cur_i || !c->cur_xi || !c->stat || !c->tN || !c->ns || !c->slot || !c->sbody || !c->tT) {
+    if (!c->x || !c->cur_f || !c->cur_i || !c->cur_xi || !c->stat || !c->tN || !c->ns || !c->sbody || !c->tT) {
         jamfe__cwork_free(c);
         return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
     }
-    for (k = 0; k < m->mesh.n_nodes; k++) c->slot[k] = -1;
-    for (k = 0; k < ns; k++) {
-        c->slot[m->slave[k]] = k;
-        c->cur_f[k] = -1;
+    for (k = 0; k < ns; k++) c->cur_f[k] = -1;
+    for (f = 0; f < m->n_facets; f++)
+        for (k = 0; k < 4; k++) c->sbody[c->fslave[4 * f + k]] = m->facet_body[f];
+    /* slaves at a sharp edge: the direction along their face away from the
+       edge, te = (centroid of the face's facets at the node - node) with
+       its component along the edge (n_a x n_b) removed. jamfe__try_facet
+       keeps such a slave off master faces that lie on the other side of
+       the edge (the four corners of square fibres meet at one point once
+       the gaps close: a corner's x-face must pair with the fibre of its
+       own row, not the diagonal one) */
+    c->te = (double *)jamfe__calloc(3 * (size_t)ns + 1, sizeof(double));
+    if (!c->te) {
+        jamfe__cwork_free(c);
+        return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
     }
     for (f = 0; f < m->n_facets; f++)
-        for (k = 0; k < 4; k++) c->sbody[c->slot[m->facet[4 * f + k]]] = m->facet_body[f];
+        for (k = 0; k < 4; k++) {
+            int sl = c->fslave[4 * f + k], a;
+            for (a = 0; a < 4; a++)
+                for (i = 0; i < 3; i++)
+                    c->te[3 * (size_t)sl + i] += 0.25 * (m->mesh.X[3 * (size_t)m->facet[4 * f + a] + i] -
+                                                         m->mesh.X[3 * (size_t)m->slave[sl] + i]);
+        }
+    for (k = 0; k < ns; k++) {
+        double na[3] = {0, 0, 0}, nb[3] = {0, 0, 0}, e[3], el, d = 0, tl = 0;
+        int other = -1, q2;
+        for (q2 = 0; q2 < ns && other < 0; q2++)
+            if (q2 != k && m->slave[q2] == m->slave[k]) other = q2;
+        if (other < 0) {
+            c->te[3 * (size_t)k] = c->te[3 * (size_t)k + 1] = c->te[3 * (size_t)k + 2] = 0;
+            continue;
+        }
+        for (f = 0; f < m->n_facets; f++) /* the two faces' reference normals at this node */
+            for (i = 0; i < 4; i++)
+                if (c->fslave[4 * f + i] == k || c->fslave[4 * f + i] == other) {
+                    const int *q = m->facet + 4 * f;
+                    double d1[3], d2[3], *nn = c->fslave[4 * f + i] == k ? na : nb;
+                    int j;
+                    for (j = 0; j < 3; j++) {
+                        d1[j] = m->mesh.X[3 * (size_t)q[2] + j] - m->mesh.X[3 * (size_t)q[0] + j];
+                        d2[j] = m->mesh.X[3 * (size_t)q[3] + j] - m->mesh.X[3 * (size_t)q[1] + j];
+                    }
+                    nn[0] += d1[1] * d2[2] - d1[2] * d2[1];
+                    nn[1] += d1[2] * d2[0] - d1[0] * d2[2];
+                    nn[2] += d1[0] * d2[1] - d1[1] * d2[0];
+                }
+        e[0] = na[1] * nb[2] - na[2] * nb[1];
+        e[1] = na[2] * nb[0] - na[0] * nb[2];
+        e[2] = na[0] * nb[1] - na[1] * nb[0];
+        el = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        for (i = 0; i < 3; i++) d += c->te[3 * (size_t)k + i] * (el > 0 ? e[i] / el : 0);
+        for (i = 0; i < 3; i++) {
+            c->te[3 * (size_t)k + i] -= d * (el > 0 ? e[i] / el : 0);
+            tl += c->te[3 * (size_t)k + i] * c->te[3 * (size_t)k + i];
+        }
+        for (i = 0; i < 3; i++) c->te[3 * (size_t)k + i] = tl > 0 ? c->te[3 * (size_t)k + i] / sqrt(tl) : 0;
+    }
     jamfe__cwork_free((jamfe__cwork *)w->contact);
     w->contact = c;
     w->dirty = 1;
@@ -3801,7 +3886,7 @@ static jamfe_result jamfe__contact_grid(jamfe_model *m, const jamfe_state *s, ja
         cr[1] = d1[2] * d2[0] - d1[0] * d2[2];
         cr[2] = d1[0] * d2[1] - d1[1] * d2[0];
         for (n = 0; n < 4; n++)
-            for (k = 0; k < 3; k++) c->ns[3 * (size_t)c->slot[q[n]] + k] += cr[k];
+            for (k = 0; k < 3; k++) c->ns[3 * (size_t)c->fslave[4 * f + n] + k] += cr[k];
     }
     for (k = 0; k < m->n_slaves; k++) {
         double *v = c->ns + 3 * (size_t)k, l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -3907,6 +3992,20 @@ static int jamfe__try_facet(const jamfe_model *m, const jamfe__cwork *c, const d
     dot = (nm[0] * c->ns[3 * k] + nm[1] * c->ns[3 * k + 1] + nm[2] * c->ns[3 * k + 2]) /
           sqrt(nm[0] * nm[0] + nm[1] * nm[1] + nm[2] * nm[2]);
     if (!(dot < -0.3)) return 0;
+    { /* a slave at a sharp edge: the master face must extend along the
+         slave's face, not away from it past the edge */
+        const double *te = c->te + 3 * (size_t)k;
+        double cen[3] = {0, 0, 0}, along = 0, size = 0;
+        if (te[0] != 0 || te[1] != 0 || te[2] != 0) {
+            for (a = 0; a < 4; a++)
+                for (kk = 0; kk < 3; kk++) cen[kk] += 0.25 * creal(x[a][kk]);
+            for (kk = 0; kk < 3; kk++) {
+                along += (cen[kk] - xc[kk]) * te[kk];
+                size += (creal(x[2][kk]) - creal(x[0][kk])) * (creal(x[2][kk]) - creal(x[0][kk]));
+            }
+            if (along < -0.1 * sqrt(size)) return 0;
+        }
+    }
     for (a = 0; a < 3; a++) dist += (p[a] - xc[a]) * (p[a] - xc[a]);
     dist = sqrt(dist);
     if (!(dist < *best)) return 0;
