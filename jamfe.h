@@ -3813,11 +3813,17 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
                     c->te[3 * (size_t)sl + i] += 0.25 * (m->mesh.X[3 * (size_t)m->facet[4 * f + a] + i] -
                                                          m->mesh.X[3 * (size_t)m->slave[sl] + i]);
         }
+    mark = (int *)jamfe__calloc(2 * (size_t)m->mesh.n_nodes, sizeof(int)); /* first two slaves of each node */
+    if (!mark) {
+        jamfe__cwork_free(c);
+        return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
+    }
+    for (k = 0; k < 2 * m->mesh.n_nodes; k++) mark[k] = -1;
+    for (k = 0; k < ns; k++) mark[2 * (size_t)m->slave[k] + (mark[2 * (size_t)m->slave[k]] >= 0)] = k;
     for (k = 0; k < ns; k++) {
         double na[3] = {0, 0, 0}, nb[3] = {0, 0, 0}, e[3], el, d = 0, tl = 0;
-        int other = -1, q2;
-        for (q2 = 0; q2 < ns && other < 0; q2++)
-            if (q2 != k && m->slave[q2] == m->slave[k]) other = q2;
+        const int *two = mark + 2 * (size_t)m->slave[k];
+        int other = two[0] == k ? two[1] : two[0];
         if (other < 0) {
             c->te[3 * (size_t)k] = c->te[3 * (size_t)k + 1] = c->te[3 * (size_t)k + 2] = 0;
             continue;
@@ -3847,6 +3853,7 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
         }
         for (i = 0; i < 3; i++) c->te[3 * (size_t)k + i] = tl > 0 ? c->te[3 * (size_t)k + i] / sqrt(tl) : 0;
     }
+    JAMFE_FREE(mark);
     jamfe__cwork_free((jamfe__cwork *)w->contact);
     w->contact = c;
     w->dirty = 1;
