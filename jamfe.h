@@ -306,7 +306,7 @@ typedef struct jamfe_model {
     int *facet_body;          /* [n_facets] body of each facet */
     /* contact ([S13]), set by jamfe_contact_setup */
     jamfe_contact_opts copt;
-    int n_slaves;             /* slave nodes: every node of a contact facet */
+    int n_slaves;             /* slaves: every node of a contact facet, one per face at sharp edges */
     int *slave;               /* [n_slaves] node of each slave */
     double *slave_area;       /* [n_slaves] tributary reference area */
     double h_contact;         /* contact element length sqrt(mean facet area) */
@@ -522,8 +522,9 @@ JAMFE_API jamfe_result jamfe_write_vtu(jamfe_model *m, const jamfe_state *s, con
    [S13] Contact: frictional node-to-surface contact over periodic images
    ------------------------------------------------------------------------ */
 /* Turn on contact between the surfaces found by jamfe_periodic: every node
-   of a contact facet is a slave against the facets of the other bodies
-   and, with JAMFE_CELL_SUPER, of all 26 images (its own body's images
+   of a contact facet is a slave (one per face at a sharp edge, such as the
+   corners of square fibres) against the facets of the other bodies and,
+   with JAMFE_CELL_SUPER, of all 26 images (its own body's images
    included). Call before jamfe_state_init. */
 JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_opts *o);
 /* Steps C and D set-up of an RVE from jamfe_rve_mesh, after
