@@ -1,0 +1,105 @@
+/* bench/rve.c - the paper's RVEs through Step C and one Step D mode:
+   where the time goes (issue 9). For each RVE and mesh: unknowns, the band
+   after ordering (before and after the contact couplings widen it),
+   increments, Newton iterations per increment (mean, max), the wall-time
+   split (assembly with contact search, factorisation + solve, the rest)
+   and the peak resident memory of the process so far.
+
+       make bench                      # runs bench_solver, then this
+       ./build/gcc/bench_rve 8         # also the 2x mesh (slow: minutes)
+
+   Each row: Step C, then mode xy (layers, square) or zz (staggered: its
+   in-plane shear stops early, docs/theory.md 13.5) to 0.002 in 4 points. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+#define JAMFE_IMPLEMENTATION
+#include "jamfe.h"
+
+static double wall(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static void row(int geometry, double R, int mesh, const char *name, int mode)
+{
+    jamfe_mesh me = {0};
+    jamfe_material mat = {2e9, 0.42};
+    jamfe_rve_opts ro = {0};
+    jamfe_rve_info info;
+    jamfe_contact_opts co = {0};
+    jamfe_model m;
+    jamfe_state C, w;
+    jamfe_solver_opts so = {0};
+    jamfe_solver_stats sc, sd;
+    struct rusage ru;
+    char msg[256];
+    int anchor, k, kl0;
+    double t0, tc, td;
+    jamfe_result r;
+    ro.geometry = geometry;
+    ro.t = 1e-3;
+    ro.R = R * 1e-3;
+    ro.delta = 0.02e-3;
+    ro.mesh = mesh;
+    co.mu = 0.6;
+    so.clock = wall;
+    memset(&sc, 0, sizeof sc);
+    memset(&sd, 0, sizeof sd);
+    r = jamfe_rve_mesh(&me, &ro, &info, msg, sizeof msg);
+    if (r == JAMFE_OK) r = jamfe_model_init(&m, &me, &mat, JAMFE_ELEMENT_HYBRID);
+    jamfe_mesh_free(&me);
+    if (r == JAMFE_OK) r = jamfe_periodic(&m, info.A, 0);
+    if (r == JAMFE_OK) r = jamfe_contact_setup(&m, &co);
+    if (r == JAMFE_OK) r = jamfe_rve_constrain(&m, &info, 101e3, &anchor);
+    if (r != JAMFE_OK) {
+        fprintf(stderr, "%s mesh %d: %s\n", name, mesh, jamfe_result_string(r));
+        return;
+    }
+    jamfe_state_init(&C, &m);
+    jamfe_state_init(&w, &m);
+    t0 = wall();
+    r = jamfe_pressurise(&m, &C, 101e3, anchor, &so, &sc);
+    tc = wall() - t0;
+    kl0 = sc.kl;
+    if (r == JAMFE_OK) {
+        jamfe_state_copy(&w, &C);
+        r = jamfe_mode_begin(&m, &w, mode, 0.002);
+        so.dlam_max = 0.25;
+        t0 = wall();
+        for (k = 1; k <= 4 && r == JAMFE_OK; k++) r = jamfe_solve_to(&m, &w, 0.25 * k, &so, &sd);
+        td = wall() - t0;
+    } else
+        td = 0;
+    getrusage(RUSAGE_SELF, &ru);
+    printf("%-14s %4d %7d %6d %6d %6d | %5.2f %4d %4d | %4d %5.1f %3d %7.2f %7.2f %7.2f %7.2f | %7.1f %s\n", name, mesh,
+           m.mesh.n_hex, sd.n_eq ? sd.n_eq : sc.n_eq, kl0, sd.kl, tc, sc.increments, sc.iterations, sd.increments,
+           sd.increments ? (double)sd.iterations / sd.increments : 0.0, sd.max_iter_inc, td, sd.t_assembly,
+           sd.t_factor_solve, td - sd.t_assembly - sd.t_factor_solve, ru.ru_maxrss / 1024.0,
+           r == JAMFE_OK ? "" : m.msg);
+    fflush(stdout);
+    jamfe_state_free(&C);
+    jamfe_state_free(&w);
+    jamfe_model_free(&m);
+}
+
+int main(int argc, char **argv)
+{
+    int meshes[2] = {4, argc > 1 ? atoi(argv[1]) : 0}, i;
+    printf("RVEs: Step C, then 4 points to F^d - 1 = 0.002 (OPENBLAS_NUM_THREADS=%s)\n",
+           getenv("OPENBLAS_NUM_THREADS") ? getenv("OPENBLAS_NUM_THREADS") : "unset");
+    printf("%-14s %4s %7s %6s %6s %6s | %5s %4s %4s | %4s %5s %3s %7s %7s %7s %7s | %7s\n", "RVE", "mesh", "hex", "n_eq",
+           "kl", "kl_D", "C s", "inc", "it", "inc", "it/in", "max", "D s", "asm s", "fac s", "rest s", "MB");
+    for (i = 0; i < 2; i++) {
+        if (meshes[i] < 1) continue;
+        row(JAMFE_RVE_LAYERS, 0, meshes[i], "layers xy", 1);
+        row(JAMFE_RVE_SQUARE, 0.5, meshes[i], "square .5t xy", 1);
+        row(JAMFE_RVE_STAGGERED, 1, meshes[i], "stagger t zz", 8);
+    }
+    return 0;
+}
