@@ -3688,7 +3688,7 @@ static void jamfe__local(const jamfe_model *m, int n, int im, int r[3], double D
 JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_opts *o)
 {
     int *mark, *next, *fsl, f, k, i, ns = 0;
-    double *nsum;
+    double *nsum, *te;
     double area = 0;
     jamfe__work *w = (jamfe__work *)m->work;
     jamfe__cwork *c;
@@ -3710,13 +3710,15 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
        A single slave there would have a diagonal normal, match the faces of
        both neighbours and press its whole area on whichever the search met
        first. */
-    mark = (int *)jamfe__calloc((size_t)m->mesh.n_nodes + 8 * (size_t)m->n_facets, sizeof(int));
+    mark = (int *)jamfe__calloc((size_t)m->mesh.n_nodes + 4 * (size_t)m->n_facets, sizeof(int));
     fsl = (int *)jamfe__calloc(4 * (size_t)m->n_facets + 1, sizeof(int));
     nsum = (double *)jamfe__calloc(12 * (size_t)m->n_facets + 1, sizeof(double));
-    if (!mark || !fsl || !nsum) {
+    te = (double *)jamfe__calloc(12 * (size_t)m->n_facets + 1, sizeof(double));
+    if (!mark || !fsl || !nsum || !te) {
         JAMFE_FREE(mark);
         JAMFE_FREE(fsl);
         JAMFE_FREE(nsum);
+        JAMFE_FREE(te);
         return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
     }
     next = mark + m->mesh.n_nodes; /* [4 n_facets] next slave of the same node */
@@ -3729,6 +3731,7 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
         JAMFE_FREE(mark);
         JAMFE_FREE(fsl);
         JAMFE_FREE(nsum);
+        JAMFE_FREE(te);
         return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
     }
     for (f = 0; f < m->n_facets; f++) {
@@ -3746,11 +3749,11 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
         A = 0.5 * sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]); /* planar quad: half the diagonals' cross */
         area += A;
         for (k = 0; k < 4; k++) {
-            int sl;
+            int sl, a;
             for (sl = mark[q[k]]; sl >= 0; sl = next[sl]) { /* a face of this node within 60 degrees */
                 const double *v = nsum + 3 * (size_t)sl;
                 double dot = v[0] * cr[0] + v[1] * cr[1] + v[2] * cr[2];
-                if (dot > 0.5 * sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * 2 * A) break;
+                if (dot > 0.5 * sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * 2 * A) break; /* |cr| = 2 A */
             }
             if (sl < 0) {
                 sl = ns++;
@@ -3759,9 +3762,39 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
                 mark[q[k]] = sl;
             }
             for (i = 0; i < 3; i++) nsum[3 * (size_t)sl + i] += cr[i];
+            for (a = 0; a < 4; a++) /* toward the centroid of the face's facets, for te below */
+                for (i = 0; i < 3; i++)
+                    te[3 * (size_t)sl + i] += 0.25 * (m->mesh.X[3 * (size_t)q[a] + i] - m->mesh.X[3 * (size_t)q[k] + i]);
             m->slave_area[sl] += 0.25 * A;
             fsl[4 * f + k] = sl;
         }
+    }
+    /* slaves at a sharp edge: the direction along their face away from the
+       edge, te = (centroid of the face's facets at the node - node) with
+       its component along the edge (n_a x n_b, the two faces' normals)
+       removed; 0 for a node with one face. jamfe__try_facet keeps such a
+       slave off master faces that lie on the other side of the edge (the
+       four corners of square fibres meet at one point once the gaps close:
+       a corner's x-face must pair with the fibre of its own row, not the
+       diagonal one) */
+    for (k = 0; k < ns; k++) {
+        int other = mark[m->slave[k]] == k ? next[k] : mark[m->slave[k]];
+        const double *na = nsum + 3 * (size_t)k, *nb = nsum + 3 * (size_t)(other < 0 ? k : other);
+        double *t = te + 3 * (size_t)k, e[3], el, d = 0, tl = 0;
+        if (other < 0) {
+            t[0] = t[1] = t[2] = 0;
+            continue;
+        }
+        e[0] = na[1] * nb[2] - na[2] * nb[1];
+        e[1] = na[2] * nb[0] - na[0] * nb[2];
+        e[2] = na[0] * nb[1] - na[1] * nb[0];
+        el = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        for (i = 0; i < 3; i++) d += t[i] * (el > 0 ? e[i] / el : 0);
+        for (i = 0; i < 3; i++) {
+            t[i] -= d * (el > 0 ? e[i] / el : 0);
+            tl += t[i] * t[i];
+        }
+        for (i = 0; i < 3; i++) t[i] = tl > 0 ? t[i] / sqrt(tl) : 0;
     }
     JAMFE_FREE(mark);
     JAMFE_FREE(nsum);
@@ -3775,9 +3808,11 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     c = (jamfe__cwork *)jamfe__calloc(1, sizeof *c);
     if (!c) {
         JAMFE_FREE(fsl);
+        JAMFE_FREE(te);
         return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
     }
     c->fslave = fsl;
+    c->te = te;
     c->x = (double *)jamfe__calloc(3 * (size_t)m->mesh.n_nodes, sizeof(double));
     c->cur_f = (int *)jamfe__calloc((size_t)ns, sizeof(int));
     c->cur_i = (int *)jamfe__calloc((size_t)ns, sizeof(int));
@@ -3794,67 +3829,6 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     for (k = 0; k < ns; k++) c->cur_f[k] = -1;
     for (f = 0; f < m->n_facets; f++)
         for (k = 0; k < 4; k++) c->sbody[c->fslave[4 * f + k]] = m->facet_body[f];
-    /* slaves at a sharp edge: the direction along their face away from the
-       edge, te = (centroid of the face's facets at the node - node) with
-       its component along the edge (n_a x n_b) removed. jamfe__try_facet
-       keeps such a slave off master faces that lie on the other side of
-       the edge (the four corners of square fibres meet at one point once
-       the gaps close: a corner's x-face must pair with the fibre of its
-       own row, not the diagonal one) */
-    c->te = (double *)jamfe__calloc(3 * (size_t)ns + 1, sizeof(double));
-    if (!c->te) {
-        jamfe__cwork_free(c);
-        return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
-    }
-    for (f = 0; f < m->n_facets; f++)
-        for (k = 0; k < 4; k++) {
-            int sl = c->fslave[4 * f + k], a;
-            for (a = 0; a < 4; a++)
-                for (i = 0; i < 3; i++)
-                    c->te[3 * (size_t)sl + i] += 0.25 * (m->mesh.X[3 * (size_t)m->facet[4 * f + a] + i] -
-                                                         m->mesh.X[3 * (size_t)m->slave[sl] + i]);
-        }
-    mark = (int *)jamfe__calloc(2 * (size_t)m->mesh.n_nodes, sizeof(int)); /* first two slaves of each node */
-    if (!mark) {
-        jamfe__cwork_free(c);
-        return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
-    }
-    for (k = 0; k < 2 * m->mesh.n_nodes; k++) mark[k] = -1;
-    for (k = 0; k < ns; k++) mark[2 * (size_t)m->slave[k] + (mark[2 * (size_t)m->slave[k]] >= 0)] = k;
-    for (k = 0; k < ns; k++) {
-        double na[3] = {0, 0, 0}, nb[3] = {0, 0, 0}, e[3], el, d = 0, tl = 0;
-        const int *two = mark + 2 * (size_t)m->slave[k];
-        int other = two[0] == k ? two[1] : two[0];
-        if (other < 0) {
-            c->te[3 * (size_t)k] = c->te[3 * (size_t)k + 1] = c->te[3 * (size_t)k + 2] = 0;
-            continue;
-        }
-        for (f = 0; f < m->n_facets; f++) /* the two faces' reference normals at this node */
-            for (i = 0; i < 4; i++)
-                if (c->fslave[4 * f + i] == k || c->fslave[4 * f + i] == other) {
-                    const int *q = m->facet + 4 * f;
-                    double d1[3], d2[3], *nn = c->fslave[4 * f + i] == k ? na : nb;
-                    int j;
-                    for (j = 0; j < 3; j++) {
-                        d1[j] = m->mesh.X[3 * (size_t)q[2] + j] - m->mesh.X[3 * (size_t)q[0] + j];
-                        d2[j] = m->mesh.X[3 * (size_t)q[3] + j] - m->mesh.X[3 * (size_t)q[1] + j];
-                    }
-                    nn[0] += d1[1] * d2[2] - d1[2] * d2[1];
-                    nn[1] += d1[2] * d2[0] - d1[0] * d2[2];
-                    nn[2] += d1[0] * d2[1] - d1[1] * d2[0];
-                }
-        e[0] = na[1] * nb[2] - na[2] * nb[1];
-        e[1] = na[2] * nb[0] - na[0] * nb[2];
-        e[2] = na[0] * nb[1] - na[1] * nb[0];
-        el = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-        for (i = 0; i < 3; i++) d += c->te[3 * (size_t)k + i] * (el > 0 ? e[i] / el : 0);
-        for (i = 0; i < 3; i++) {
-            c->te[3 * (size_t)k + i] -= d * (el > 0 ? e[i] / el : 0);
-            tl += c->te[3 * (size_t)k + i] * c->te[3 * (size_t)k + i];
-        }
-        for (i = 0; i < 3; i++) c->te[3 * (size_t)k + i] = tl > 0 ? c->te[3 * (size_t)k + i] / sqrt(tl) : 0;
-    }
-    JAMFE_FREE(mark);
     jamfe__cwork_free((jamfe__cwork *)w->contact);
     w->contact = c;
     w->dirty = 1;
