@@ -304,6 +304,8 @@ typedef struct jamfe_model {
     int n_facets;             /* contact surfaces: exterior faces off the cell boundary */
     int *facet;               /* [4*n_facets] nodes, counter-clockwise seen from outside */
     int *facet_body;          /* [n_facets] body of each facet */
+    int *facet_hex;           /* [2 n_facets] its element and the element's face 0..5
+                                 (Abaqus C3D8 faces S1..S6) */
     /* contact ([S13]), set by jamfe_contact_setup */
     jamfe_contact_opts copt;
     int n_slaves;             /* slaves: every node of a contact facet, one per face at sharp edges */
@@ -1725,6 +1727,7 @@ JAMFE_API void jamfe_model_free(jamfe_model *m)
     jamfe__work_free((jamfe__work *)m->work);
     JAMFE_FREE(m->facet);
     JAMFE_FREE(m->facet_body);
+    JAMFE_FREE(m->facet_hex);
     JAMFE_FREE(m->slave);
     JAMFE_FREE(m->slave_area);
     memset(m, 0, sizeof *m);
@@ -2728,9 +2731,11 @@ static jamfe_result jamfe__surfaces(jamfe_model *m, const double *xi, const doub
     qsort(F, (size_t)nf, sizeof *F, jamfe__facecmp);
     JAMFE_FREE(m->facet);
     JAMFE_FREE(m->facet_body);
+    JAMFE_FREE(m->facet_hex);
     m->facet = (int *)jamfe__calloc(4 * (size_t)nf, sizeof(int));
     m->facet_body = (int *)jamfe__calloc((size_t)nf, sizeof(int));
-    if (!m->facet || !m->facet_body) {
+    m->facet_hex = (int *)jamfe__calloc(2 * (size_t)nf, sizeof(int));
+    if (!m->facet || !m->facet_body || !m->facet_hex) {
         JAMFE_FREE(F);
         return JAMFE_ERR_ALLOC;
     }
@@ -2750,6 +2755,8 @@ static jamfe_result jamfe__surfaces(jamfe_model *m, const double *xi, const doub
         }
         if (on_plane) continue;
         for (k = 0; k < 4; k++) m->facet[4 * cnt + k] = m->mesh.hex[8 * F[i].e + jamfe__hexface[F[i].f][k]];
+        m->facet_hex[2 * cnt] = F[i].e;
+        m->facet_hex[2 * cnt + 1] = F[i].f;
         m->facet_body[cnt++] = m->mesh.body[F[i].e];
     }
     m->n_facets = cnt;

@@ -78,35 +78,6 @@ typedef struct jamfe_inp_opts {
                           prescribing F^h (needs Fh) */
 } jamfe_inp_opts;
 
-typedef struct jamfe_inp__face {
-    int key[4], e, f;
-} jamfe_inp__face;
-
-static int jamfe_inp__cmp(const void *pa, const void *pb)
-{
-    const jamfe_inp__face *a = (const jamfe_inp__face *)pa, *b = (const jamfe_inp__face *)pb;
-    int i;
-    for (i = 0; i < 4; i++)
-        if (a->key[i] != b->key[i]) return a->key[i] < b->key[i] ? -1 : 1;
-    return 0;
-}
-
-static void jamfe_inp__sort4(int k[4])
-{
-    int i, j;
-    for (i = 1; i < 4; i++)
-        for (j = i; j > 0 && k[j - 1] > k[j]; j--) {
-            int t = k[j];
-            k[j] = k[j - 1];
-            k[j - 1] = t;
-        }
-}
-
-/* Abaqus face S1..S6 of a C3D8 (0-based node positions); jamfe's faces use
-   the same order ([S10] jamfe__hexface). */
-static const int jamfe_inp__hexface[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4},
-                                             {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-
 static void jamfe_inp__inv3(const double A[9], double Ai[9])
 {
     double d = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
@@ -138,18 +109,19 @@ static void jamfe_inp__rfsets(FILE *f, const int cnt[6])
 }
 
 /* Writes the deck; returns 0, or -1 with msg (errno-style failures: I/O,
-   memory, a facet that belongs to no element). */
+   memory). */
 static int jamfe_inp_write(const jamfe_model *m, const char *path, const jamfe_inp_opts *o, char *msg, size_t len)
 {
     const jamfe_mesh *me = &m->mesh;
-    int nn = me->n_nodes, ne = me->n_hex, i, j, k, b, rc = -1, nface = 6 * ne;
+    int nn = me->n_nodes, ne = me->n_hex, i, j, k, b, rc = -1;
     int ng = 0, neg = 0, *gnode = NULL, *gorig = NULL, *ghex = NULL, *gmap = NULL, nvirt;
     double *gX = NULL, Ai[9], lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, Fh[9];
     double G = m->mat.E / (2 * (1 + m->mat.nu)), K = m->mat.E / (3 * (1 - 2 * m->mat.nu));
     const char *el = o->element && o->element[0] ? o->element : "C3D8";
     int mi = o->mode >= 0 ? o->mode / 3 : -1, mj = o->mode >= 0 ? o->mode % 3 : -1, gdir = -1;
-    int *facet_e = NULL, *facet_f = NULL, *lists = NULL, nl, cnt[6] = {0, 0, 0, 0, 0, 0};
-    jamfe_inp__face *F = NULL;
+    int *lists = NULL, nl, cnt[6] = {0, 0, 0, 0, 0, 0};
+    /* the element and face (S1..S6) of every contact facet ([S10]) */
+    const int *fh = m->facet_hex;
     FILE *f = NULL;
     char tmp[4096];
 
@@ -166,33 +138,6 @@ static int jamfe_inp_write(const jamfe_model *m, const char *path, const jamfe_i
         }
     for (i = 0; i < 9; i++) Fh[i] = o->Fh ? o->Fh[i] : (i % 4 == 0 ? 1.0 + m->closure[i / 4] : 0.0);
 
-    /* element face of every contact facet */
-    F = (jamfe_inp__face *)calloc((size_t)nface + 1, sizeof *F);
-    facet_e = (int *)calloc((size_t)m->n_facets + 1, sizeof(int));
-    facet_f = (int *)calloc((size_t)m->n_facets + 1, sizeof(int));
-    if (!F || !facet_e || !facet_f) goto oom;
-    for (i = 0; i < ne; i++)
-        for (j = 0; j < 6; j++) {
-            jamfe_inp__face *q = F + 6 * i + j;
-            for (k = 0; k < 4; k++) q->key[k] = me->hex[8 * i + jamfe_inp__hexface[j][k]];
-            jamfe_inp__sort4(q->key);
-            q->e = i;
-            q->f = j;
-        }
-    qsort(F, (size_t)nface, sizeof *F, jamfe_inp__cmp);
-    for (i = 0; i < m->n_facets; i++) {
-        jamfe_inp__face key, *hit;
-        for (k = 0; k < 4; k++) key.key[k] = m->facet[4 * i + k];
-        jamfe_inp__sort4(key.key);
-        hit = (jamfe_inp__face *)bsearch(&key, F, (size_t)nface, sizeof *F, jamfe_inp__cmp);
-        if (!hit) {
-            snprintf(msg, len, "export-inp: contact facet %d belongs to no element", i);
-            goto fail;
-        }
-        facet_e[i] = hit->e;
-        facet_f[i] = hit->f;
-    }
-
     /* ghost column: copies of the master-body elements that carry a contact
        facet and touch a cell face normal to the sliding direction */
     if (o->ghost && mi >= 0 && mi != mj && m->n_facets > 0 && me->n_bodies > 1) gdir = mi;
@@ -208,7 +153,7 @@ static int jamfe_inp_write(const jamfe_model *m, const char *path, const jamfe_i
             goto oom;
         }
         for (i = 0; i < m->n_facets; i++)
-            if (m->facet_body[i] == 0) cand[facet_e[i]] = 1; /* body 0 is the master of every pair */
+            if (m->facet_body[i] == 0) cand[fh[2 * i]] = 1; /* body 0 is the master of every pair */
         for (b = 0; b < 2; b++) { /* b = 0: touching lo, copied +a; b = 1: touching hi, copied -a */
             double sgn = b == 0 ? 1.0 : -1.0;
             for (i = 0; i < nn; i++) gmap[b * nn + i] = -1;
@@ -349,15 +294,15 @@ static int jamfe_inp_write(const jamfe_model *m, const char *path, const jamfe_i
             if (!any) continue;
             fprintf(f, "*SURFACE, NAME=SURF%d, TYPE=ELEMENT\n", b);
             for (i = 0; i < m->n_facets; i++)
-                if (m->facet_body[i] == b) fprintf(f, "%d, S%d\n", facet_e[i] + 1, facet_f[i] + 1);
+                if (m->facet_body[i] == b) fprintf(f, "%d, S%d\n", fh[2 * i] + 1, fh[2 * i + 1] + 1);
             if (b == 0 && neg > 0) { /* the ghost copies of body 0's facets */
                 for (i = 0; i < m->n_facets; i++) {
                     int g;
                     if (m->facet_body[i] != 0) continue;
-                    for (g = 0; g < neg; g++) { /* ghost element g copies element facet_e[i]? */
+                    for (g = 0; g < neg; g++) { /* ghost element g copies element fh[2 * i]? */
                         int a, same = 1;
-                        for (a = 0; a < 8 && same; a++) same = gorig[ghex[8 * g + a]] == me->hex[8 * facet_e[i] + a];
-                        if (same) fprintf(f, "%d, S%d\n", ne + 1 + g, facet_f[i] + 1);
+                        for (a = 0; a < 8 && same; a++) same = gorig[ghex[8 * g + a]] == me->hex[8 * fh[2 * i] + a];
+                        if (same) fprintf(f, "%d, S%d\n", ne + 1 + g, fh[2 * i + 1] + 1);
                     }
                 }
             }
@@ -448,9 +393,6 @@ oom:
     snprintf(msg, len, "export-inp: out of memory");
 fail:
     if (f) fclose(f);
-    free(F);
-    free(facet_e);
-    free(facet_f);
     free(gnode);
     free(gorig);
     free(ghex);
