@@ -20,6 +20,8 @@
      jamfe_periodic(&m, info.A, 0);                         Eq. (1), the virtual points
      jamfe_contact_setup(&m, &contact_opts);                friction, super-cell images
      jamfe_rve_constrain(&m, &info, p, &anchor);            gaps, anchor, fibre locks
+       (jamfe_rve_model(&m, &rve_opts, &material, &contact_opts, p, &info, &anchor)
+        makes these five calls in one)
      jamfe_state_init(&C, &m);
      jamfe_run(&m, &C, p, anchor, n, modes, strains, points, NULL, callback, user);
 
@@ -93,6 +95,13 @@ typedef enum jamfe_result {
 
 /* A static, human-readable name for a result code. */
 JAMFE_API const char *jamfe_result_string(jamfe_result r);
+
+/* ------------------------------------------------------------------------
+   [S2] Small tensors (public for post-processing: Cauchy stress, lattice
+   coordinates)
+   ------------------------------------------------------------------------ */
+/* Ai = A^-1 of a row-major 3x3 matrix; returns det A (Ai untouched if 0). */
+JAMFE_API double jamfe_inv3(const double A[9], double Ai[9]);
 
 /* ------------------------------------------------------------------------
    [S3] Linear algebra (public so that tests and other codes can use it)
@@ -537,6 +546,15 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
    each fibre about z and the translations of the second fibre of the
    staggered cell. */
 JAMFE_API jamfe_result jamfe_rve_constrain(jamfe_model *m, const jamfe_rve_info *info, double p, int *anchor);
+/* The paper's RVE as a ready model, in one call: jamfe_rve_mesh,
+   jamfe_model_init (hybrid element), jamfe_periodic and, for the
+   geometries with gaps (all but JAMFE_RVE_BLOCK), jamfe_contact_setup(co)
+   and jamfe_rve_constrain(p). *anchor receives the node for
+   jamfe_pressurise, info (may be NULL) the lattice and geometry. On failure
+   m->msg says why; m is overwritten (pass an unused or freed model) and
+   is released with jamfe_model_free in every case. */
+JAMFE_API jamfe_result jamfe_rve_model(jamfe_model *m, const jamfe_rve_opts *ro, const jamfe_material *mat,
+                                       const jamfe_contact_opts *co, double p, jamfe_rve_info *info, int *anchor);
 /* Counts of slave nodes in contact: sticking and slipping. */
 JAMFE_API void jamfe_contact_count(const jamfe_model *m, const jamfe_state *s, int *stick, int *slip);
 
@@ -619,6 +637,13 @@ static void jamfe__inv3(const double A[9], double d, double Ai[9])
     Ai[6] = (A[3] * A[7] - A[4] * A[6]) * id;
     Ai[7] = (A[1] * A[6] - A[0] * A[7]) * id;
     Ai[8] = (A[0] * A[4] - A[1] * A[3]) * id;
+}
+
+JAMFE_API double jamfe_inv3(const double A[9], double Ai[9])
+{
+    double d = jamfe__det3(A);
+    if (d != 0) jamfe__inv3(A, d, Ai);
+    return d;
 }
 
 /* C = A B^T */
@@ -4245,6 +4270,33 @@ JAMFE_API jamfe_result jamfe_rve_constrain(jamfe_model *m, const jamfe_rve_info 
         }
     }
     return JAMFE_OK;
+}
+
+JAMFE_API jamfe_result jamfe_rve_model(jamfe_model *m, const jamfe_rve_opts *ro, const jamfe_material *mat,
+                                       const jamfe_contact_opts *co, double p, jamfe_rve_info *info, int *anchor)
+{
+    jamfe_mesh me = {0};
+    jamfe_rve_info own, *in;
+    jamfe_result r;
+    char msg[sizeof m->msg];
+    memset(m, 0, sizeof *m);
+    memset(&own, 0, sizeof own);
+    in = info ? info : &own;
+    r = jamfe_rve_mesh(&me, ro, in, msg, sizeof msg);
+    if (r != JAMFE_OK) {
+        jamfe_mesh_free(&me);
+        snprintf(m->msg, sizeof m->msg, "%s", msg);
+        return r;
+    }
+    r = jamfe_model_init(m, &me, mat, JAMFE_ELEMENT_HYBRID);
+    jamfe_mesh_free(&me);
+    if (r == JAMFE_OK) r = jamfe_periodic(m, in->A, 0);
+    if (r != JAMFE_OK) return r;
+    *anchor = m->rep[0];
+    if (in->geometry == JAMFE_RVE_BLOCK) return JAMFE_OK; /* one body: no contact, no gaps */
+    r = jamfe_contact_setup(m, co);
+    if (r == JAMFE_OK) r = jamfe_rve_constrain(m, in, p, anchor);
+    return r;
 }
 
 /* Uzawa update of the tangential multipliers of the sticking slaves:

@@ -28,17 +28,14 @@ static double wall(void)
 
 static void row(int geometry, double R, int mesh, const char *name, int mode)
 {
-    jamfe_mesh me = {0};
     jamfe_material mat = {2e9, 0.42};
     jamfe_rve_opts ro = {0};
-    jamfe_rve_info info;
     jamfe_contact_opts co = {0};
     jamfe_model m;
     jamfe_state C, w;
     jamfe_solver_opts so = {0};
     jamfe_solver_stats sc, sd;
     struct rusage ru;
-    char msg[256];
     int anchor, k, kl0;
     double t0, tc, td;
     jamfe_result r;
@@ -51,14 +48,10 @@ static void row(int geometry, double R, int mesh, const char *name, int mode)
     so.clock = wall;
     memset(&sc, 0, sizeof sc);
     memset(&sd, 0, sizeof sd);
-    r = jamfe_rve_mesh(&me, &ro, &info, msg, sizeof msg);
-    if (r == JAMFE_OK) r = jamfe_model_init(&m, &me, &mat, JAMFE_ELEMENT_HYBRID);
-    jamfe_mesh_free(&me);
-    if (r == JAMFE_OK) r = jamfe_periodic(&m, info.A, 0);
-    if (r == JAMFE_OK) r = jamfe_contact_setup(&m, &co);
-    if (r == JAMFE_OK) r = jamfe_rve_constrain(&m, &info, 101e3, &anchor);
+    r = jamfe_rve_model(&m, &ro, &mat, &co, 101e3, NULL, &anchor);
     if (r != JAMFE_OK) {
-        fprintf(stderr, "%s mesh %d: %s\n", name, mesh, jamfe_result_string(r));
+        fprintf(stderr, "%s mesh %d: %s\n", name, mesh, m.msg);
+        jamfe_model_free(&m);
         return;
     }
     jamfe_state_init(&C, &m);

@@ -300,13 +300,9 @@ static int row(void *user, const jamfe_point *pt)
    displacement control to half the penalty overclosure at p. */
 static jamfe_result build(const options *o, jamfe_model *m, int *anchor)
 {
-    jamfe_mesh me = {0};
     jamfe_material mat;
     jamfe_rve_opts ro = {0};
-    jamfe_rve_info info;
-    jamfe_result r;
-    char msg[256];
-    int k;
+    jamfe_contact_opts co = {0};
     mat.E = o->E;
     mat.nu = o->nu;
     ro.geometry = !strcmp(o->geometry, "layers")   ? JAMFE_RVE_LAYERS
@@ -317,29 +313,11 @@ static jamfe_result build(const options *o, jamfe_model *m, int *anchor)
     ro.R = o->R * o->t;
     ro.delta = o->delta * o->t;
     ro.mesh = o->mesh;
-    memset(m, 0, sizeof *m);
-    r = jamfe_rve_mesh(&me, &ro, &info, msg, sizeof msg);
-    if (r != JAMFE_OK) {
-        snprintf(m->msg, sizeof m->msg, "%s", msg);
-        jamfe_mesh_free(&me);
-        return r;
-    }
-    r = jamfe_model_init(m, &me, &mat, JAMFE_ELEMENT_HYBRID);
-    jamfe_mesh_free(&me);
-    if (r == JAMFE_OK) r = jamfe_periodic(m, info.A, 0);
-    *anchor = m->rep[0];
-    if (r != JAMFE_OK || ro.geometry == JAMFE_RVE_BLOCK) return r;
-    {
-        jamfe_contact_opts co = {0};
-        co.mu = o->mu;
-        co.slip_tol = o->slip_tol;
-        co.cell = strcmp(o->cell, "master") ? JAMFE_CELL_SUPER : JAMFE_CELL_MASTER;
-        co.friction = strcmp(o->friction, "exact") ? JAMFE_FRICTION_PENALTY : JAMFE_FRICTION_EXACT;
-        r = jamfe_contact_setup(m, &co);
-        if (r != JAMFE_OK) return r;
-    }
-    (void)k;
-    return jamfe_rve_constrain(m, &info, o->p, anchor); /* gaps, anchor, fibre locks */
+    co.mu = o->mu;
+    co.slip_tol = o->slip_tol;
+    co.cell = strcmp(o->cell, "master") ? JAMFE_CELL_SUPER : JAMFE_CELL_MASTER;
+    co.friction = strcmp(o->friction, "exact") ? JAMFE_FRICTION_PENALTY : JAMFE_FRICTION_EXACT;
+    return jamfe_rve_model(m, &ro, &mat, &co, o->p, NULL, anchor); /* gaps, anchor, fibre locks */
 }
 
 int main(int argc, char **argv)

@@ -78,21 +78,6 @@ typedef struct jamfe_inp_opts {
                           prescribing F^h (needs Fh) */
 } jamfe_inp_opts;
 
-static void jamfe_inp__inv3(const double A[9], double Ai[9])
-{
-    double d = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
-               A[2] * (A[3] * A[7] - A[4] * A[6]);
-    Ai[0] = (A[4] * A[8] - A[5] * A[7]) / d;
-    Ai[1] = (A[2] * A[7] - A[1] * A[8]) / d;
-    Ai[2] = (A[1] * A[5] - A[2] * A[4]) / d;
-    Ai[3] = (A[5] * A[6] - A[3] * A[8]) / d;
-    Ai[4] = (A[0] * A[8] - A[2] * A[6]) / d;
-    Ai[5] = (A[2] * A[3] - A[0] * A[5]) / d;
-    Ai[6] = (A[3] * A[7] - A[4] * A[6]) / d;
-    Ai[7] = (A[1] * A[6] - A[0] * A[7]) / d;
-    Ai[8] = (A[0] * A[4] - A[1] * A[3]) / d;
-}
-
 /* Node list in rows of 16 (Abaqus allows at most 16 entries a line). */
 static void jamfe_inp__list(FILE *f, const int *v, int n)
 {
@@ -129,7 +114,7 @@ static int jamfe_inp_write(const jamfe_model *m, const char *path, const jamfe_i
         snprintf(msg, len, "export-inp: the model is not a periodic cell");
         return -1;
     }
-    jamfe_inp__inv3(m->A, Ai);
+    jamfe_inv3(m->A, Ai);
     for (i = 0; i < nn; i++)
         for (k = 0; k < 3; k++) {
             double xi = Ai[3 * k] * me->X[3 * i] + Ai[3 * k + 1] * me->X[3 * i + 1] + Ai[3 * k + 2] * me->X[3 * i + 2];

@@ -37,11 +37,10 @@ int main(int argc, char **argv)
     jamfe_rve_opts o = {0};
     jamfe_rve_info info;
     jamfe_contact_opts co = {0};
-    jamfe_mesh mesh = {0};
     jamfe_model m;
     jamfe_state C, R, w;
     jamfe_point pt;
-    char msg[256], path[1024];
+    char path[1024];
     double E = mat.E, nu = mat.nu, G = E / (2 * (1 + nu)), M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu));
     double rho = t / (t + delta), dFh, exactFh = -delta / (t + delta), xz, yy, Mser;
     int anchor, okC, okD, okY;
@@ -50,17 +49,12 @@ int main(int argc, char **argv)
     o.geometry = JAMFE_RVE_LAYERS; /* default mesh: 4 elements per t, delta = t/50 */
     o.t = t;
     co.mu = 0.6; /* elastic-slip (penalty) friction, the paper's setting */
-    if (jamfe_rve_mesh(&mesh, &o, &info, msg, sizeof msg) != JAMFE_OK) {
-        fprintf(stderr, "tut4: %s\n", msg);
-        return 1;
-    }
-    /* the set-up of tutorial 3; every call returns JAMFE_OK (0) or a result code */
-    if (jamfe_model_init(&m, &mesh, &mat, JAMFE_ELEMENT_HYBRID) != JAMFE_OK || jamfe_periodic(&m, info.A, 0) ||
-        jamfe_contact_setup(&m, &co) || jamfe_rve_constrain(&m, &info, p, &anchor)) {
+    /* the set-up of tutorial 3 (mesh, model, periodic cell, contact, gaps and
+       anchor) in one call */
+    if (jamfe_rve_model(&m, &o, &mat, &co, p, &info, &anchor) != JAMFE_OK) {
         fprintf(stderr, "tut4: building the RVE failed: %s\n", m.msg);
         return 1;
     }
-    jamfe_mesh_free(&mesh);
     printf("layers RVE: cell %g x %g x %g m, %d elements, closure of H_yy in Step C1: %.7f\n", info.A[0], info.A[4],
            info.A[8], m.mesh.n_hex, m.closure[1]);
 

@@ -35,10 +35,9 @@ int main(int argc, char **argv)
     jamfe_rve_opts o = {0};
     jamfe_rve_info info;
     jamfe_contact_opts co = {0};
-    jamfe_mesh mesh = {0};
     jamfe_model m;
     jamfe_state C;
-    char msg[256], path[1024];
+    char path[1024];
     double c = 2 * t + delta, area = 0, phi, exact = (4 * t * t - (4 - pi) * R * R) / (c * c), gap;
     int e, q, anchor, stick, slip, ok1, ok2, ok3;
 
@@ -46,37 +45,29 @@ int main(int argc, char **argv)
     o.t = t;
     o.R = R;
     o.mesh = 4; /* elements per t (the default); the depth is one element, t/mesh */
-    if (jamfe_rve_mesh(&mesh, &o, &info, msg, sizeof msg) != JAMFE_OK) {
-        fprintf(stderr, "tut5: %s\n", msg);
+    co.mu = 0.6;
+    /* mesh, periodic ties, contact (super-cell), then the gaps, anchor and
+       locks: the calls of tutorial 3 in one */
+    if (jamfe_rve_model(&m, &o, &mat, &co, p, &info, &anchor) != JAMFE_OK) {
+        fprintf(stderr, "tut5: %s\n", m.msg);
         return 1;
     }
     /* 1. cross-section area of the mesh: element volumes / depth */
-    for (e = 0; e < mesh.n_hex; e++) {
+    for (e = 0; e < m.mesh.n_hex; e++) {
         double X[24], u[24] = {0}, r[24];
         jamfe_hex_info hi;
         for (q = 0; q < 8; q++) {
-            X[3 * q] = mesh.X[3 * mesh.hex[8 * e + q]];
-            X[3 * q + 1] = mesh.X[3 * mesh.hex[8 * e + q] + 1];
-            X[3 * q + 2] = mesh.X[3 * mesh.hex[8 * e + q] + 2];
+            X[3 * q] = m.mesh.X[3 * m.mesh.hex[8 * e + q]];
+            X[3 * q + 1] = m.mesh.X[3 * m.mesh.hex[8 * e + q] + 1];
+            X[3 * q + 2] = m.mesh.X[3 * m.mesh.hex[8 * e + q] + 2];
         }
         jamfe_hex8(&mat, JAMFE_ELEMENT_HYBRID, X, u, r, NULL, &hi); /* hi.V0: reference volume */
         area += hi.V0 / info.A[8];
     }
     phi = area / (info.A[0] * info.A[4]);
     printf("square R = %g t: %d elements, %d bodies; rve_info area fraction %.6f (exact, with the gap)\n", R / t,
-           mesh.n_hex, mesh.n_bodies, info.area_fraction);
+           m.mesh.n_hex, m.mesh.n_bodies, info.area_fraction);
 
-    if (jamfe_model_init(&m, &mesh, &mat, JAMFE_ELEMENT_HYBRID) != JAMFE_OK) {
-        fprintf(stderr, "tut5: %s\n", m.msg);
-        return 1;
-    }
-    jamfe_mesh_free(&mesh);
-    co.mu = 0.6;
-    /* periodic ties, contact (super-cell), then the gaps, anchor and locks */
-    if (jamfe_periodic(&m, info.A, 0) || jamfe_contact_setup(&m, &co) || jamfe_rve_constrain(&m, &info, p, &anchor)) {
-        fprintf(stderr, "tut5: %s\n", m.msg);
-        return 1;
-    }
     jamfe_state_init(&C, &m);
     if (jamfe_pressurise(&m, &C, p, anchor, NULL, NULL) != JAMFE_OK) {
         fprintf(stderr, "tut5: Step C: %s\n", m.msg);

@@ -247,14 +247,9 @@ static int write_faces(const char *path, const char *header, const jamfe_model *
 /* The model of the CLI's build() (examples/jamfe.c), same defaults. */
 static jamfe_result build(const opts *o, jamfe_model *m, jamfe_rve_info *info, int *anchor)
 {
-    jamfe_mesh me = {0};
-    jamfe_material mat;
+    jamfe_material mat = {2e9, 0.42};
     jamfe_rve_opts ro = {0};
     jamfe_contact_opts co = {0};
-    jamfe_result r;
-    char msg[256];
-    mat.E = 2e9;
-    mat.nu = 0.42;
     ro.geometry = !strcmp(o->geometry, "layers") ? JAMFE_RVE_LAYERS
                   : !strcmp(o->geometry, "square") ? JAMFE_RVE_SQUARE
                                                    : JAMFE_RVE_STAGGERED;
@@ -262,25 +257,11 @@ static jamfe_result build(const opts *o, jamfe_model *m, jamfe_rve_info *info, i
     ro.R = o->R * ro.t;
     ro.delta = 0.02 * ro.t;
     ro.mesh = o->mesh;
-    memset(m, 0, sizeof *m);
-    r = jamfe_rve_mesh(&me, &ro, info, msg, sizeof msg);
-    if (r != JAMFE_OK) {
-        snprintf(m->msg, sizeof m->msg, "%s", msg);
-        jamfe_mesh_free(&me);
-        return r;
-    }
-    r = jamfe_model_init(m, &me, &mat, JAMFE_ELEMENT_HYBRID);
-    jamfe_mesh_free(&me);
-    if (r == JAMFE_OK) r = jamfe_periodic(m, info->A, 0);
-    if (r != JAMFE_OK) return r;
-    *anchor = m->rep[0];
     co.mu = o->mu;
     co.slip_tol = 5e-4;
     co.cell = strcmp(o->cell, "master") ? JAMFE_CELL_SUPER : JAMFE_CELL_MASTER;
     co.friction = JAMFE_FRICTION_PENALTY;
-    r = jamfe_contact_setup(m, &co);
-    if (r != JAMFE_OK) return r;
-    return jamfe_rve_constrain(m, info, o->p, anchor);
+    return jamfe_rve_model(m, &ro, &mat, &co, o->p, info, anchor);
 }
 
 static int parse(int argc, char **argv, opts *o)

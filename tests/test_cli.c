@@ -8,6 +8,14 @@
 #include <unistd.h>
 #include "harness.h"
 
+/* Remove a scratch directory of the CLI's --out and everything in it. */
+static void rm_dir(const char *dir)
+{
+    char cmd[1100];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0) printf("  (could not remove %s)\n", dir);
+}
+
 /* Complete CSV rows (13 fields, newline-terminated) in a file; -1 if a row
    is malformed or the file does not end with a newline. */
 static int csv_rows(const char *path)
@@ -42,8 +50,7 @@ static void killed_run(void)
     th_path(dir, sizeof dir, "cli_killed");
     snprintf(csv, sizeof csv, "%s/xy.csv", dir);
     snprintf(st, sizeof st, "%s/stepC.state", dir);
-    remove(csv);
-    remove(st);
+    rm_dir(dir);
     pid = fork();
     if (pid == 0) {
         execl(cli ? cli : "build/jamfe", "jamfe", "--geometry", "layers", "--mesh", "2", "--mode", "xy", "--points",
@@ -74,8 +81,7 @@ static void killed_run(void)
         th_check(ok, "cli killed: the restart file is complete (reads back) or absent", "%s", f ? "present, reads" : "absent");
         if (f) fclose(f);
     }
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    if (system(cmd) != 0) printf("  (could not remove %s)\n", dir);
+    rm_dir(dir);
 }
 
 /* Run the CLI with args; returns its exit status and its stdout+stderr. */
@@ -172,13 +178,7 @@ void test_cli(void)
         th_check(rc == 0 && f && g, "cli --out writes DIR/zz.csv and DIR/stepC.state", "exit %d", rc);
         if (f) fclose(f);
         if (g) fclose(g);
-        remove(p1);
-        remove(p2);
-        snprintf(p1, sizeof p1, "%s/zz.vtu", dir);
-        remove(p1);
-        snprintf(p1, sizeof p1, "%s/stepC.vtu", dir);
-        remove(p1);
-        remove(dir);
+        rm_dir(dir);
     }
     {   /* reproducibility: the same command twice gives the same bytes */
         static char again[1 << 16];
@@ -228,12 +228,6 @@ void test_cli(void)
         snprintf(a1, sizeof a1, "%s --restart %s", args, st);
         rc = run(a1, out, sizeof out);
         th_check(rc == 2 && strstr(out, "--restart"), "cli --restart of a corrupt file: exit 2", "exit %d: %.160s", rc, out);
-        remove(st);
-        remove(csv);
-        snprintf(csv, sizeof csv, "%s/xy.vtu", dir);
-        remove(csv);
-        snprintf(csv, sizeof csv, "%s/stepC.vtu", dir);
-        remove(csv);
-        remove(dir);
+        rm_dir(dir);
     }
 }

@@ -84,13 +84,11 @@ static cfg fibres(int geometry, double R, int mesh)
 /* Build the RVE of spec section 3 and run Step C (as build/jamfe does). */
 static int rve_open(rve *r, cfg c)
 {
-    jamfe_mesh me = {0};
     jamfe_material mat = {E, NU};
     jamfe_rve_opts ro = {0};
     jamfe_contact_opts co = {0};
     jamfe_solver_stats st;
     jamfe_result res;
-    char msg[256];
     int anchor;
     memset(r, 0, sizeof *r);
     r->c = c;
@@ -99,16 +97,11 @@ static int rve_open(rve *r, cfg c)
     ro.R = c.R * T;
     ro.delta = DELTA;
     ro.mesh = c.mesh;
-    res = jamfe_rve_mesh(&me, &ro, &r->info, msg, sizeof msg);
-    if (res == JAMFE_OK) res = jamfe_model_init(&r->m, &me, &mat, JAMFE_ELEMENT_HYBRID);
-    jamfe_mesh_free(&me);
-    if (res == JAMFE_OK) res = jamfe_periodic(&r->m, r->info.A, 0);
     co.mu = c.mu;
     co.cell = c.cell;
     co.friction = c.friction;
     co.penalty = c.penalty;
-    if (res == JAMFE_OK) res = jamfe_contact_setup(&r->m, &co);
-    if (res == JAMFE_OK) res = jamfe_rve_constrain(&r->m, &r->info, c.p, &anchor);
+    res = jamfe_rve_model(&r->m, &ro, &mat, &co, c.p, &r->info, &anchor);
     if (res == JAMFE_OK) res = jamfe_state_init(&r->C, &r->m);
     if (res == JAMFE_OK) res = jamfe_state_init(&r->w, &r->m);
     memset(&st, 0, sizeof st);
@@ -300,12 +293,7 @@ static double coulomb(const curve *cv, int N, double mu, double lo, double hi)
         double Pt[9], sig[9], Fi[9], n[3], t[3], J, sn = 0, tau2 = 0, nl = 0;
         if (fabs(cv->Fd[i]) < lo || fabs(cv->Fd[i]) > hi) continue;
         for (a = 0; a < 9; a++) Pt[a] = cv->sC[a] + cv->s[i][a];
-        J = F[0] * (F[4] * F[8] - F[5] * F[7]) - F[1] * (F[3] * F[8] - F[5] * F[6]) + F[2] * (F[3] * F[7] - F[4] * F[6]);
-        for (a = 0; a < 3; a++) /* inverse by cofactors: Fi = F^-1 */
-            for (b = 0; b < 3; b++) {
-                int r0 = (b + 1) % 3, r1 = (b + 2) % 3, c0 = (a + 1) % 3, c1 = (a + 2) % 3;
-                Fi[3 * a + b] = (F[3 * r0 + c0] * F[3 * r1 + c1] - F[3 * r0 + c1] * F[3 * r1 + c0]) / J;
-            }
+        J = jamfe_inv3(F, Fi);
         for (a = 0; a < 3; a++)
             for (b = 0; b < 3; b++) {
                 sig[3 * a + b] = 0;
@@ -616,7 +604,7 @@ static void claims_fibres(void)
     static const double Rs[3] = {0, 0.5, 1};
     double kz_square[3];
     curve c, pre, post;
-    double k, c0, sy, Fy, ys4[2] = {NAN, NAN};
+    double k, c0, sy, Fy, vf, ys4[2] = {NAN, NAN};
     char name[96], note[160];
     int g, j, i;
 
@@ -631,9 +619,9 @@ static void claims_fibres(void)
             c = run(&r, ZZ, 0.01, 10);
             k = slope_branch(&c, ZZ, 0.002, 0.01);
             snprintf(name, sizeof name, "%s R = %gt zz > 1 slope = E x meshed area fraction", gname(geometry), Rs[j]);
-            snprintf(note, sizeof note, "meshed V_f / V0 = %.6f (exact phi rho_f^2 = %.6f)", mesh_fraction(&r),
-                     phi(Rs[j]) * rho_f() * rho_f());
-            add(name, "-", E * mesh_fraction(&r), k, 0, 1e-3, "quadratic c0+c1x+c2x^2, F^d in [0.002, 0.01]", note);
+            vf = mesh_fraction(&r);
+            snprintf(note, sizeof note, "meshed V_f / V0 = %.6f (exact phi rho_f^2 = %.6f)", vf, phi(Rs[j]) * rho_f() * rho_f());
+            add(name, "-", E * vf, k, 0, 1e-3, "quadratic c0+c1x+c2x^2, F^d in [0.002, 0.01]", note);
             if (g == 0 && j > 0) { /* the circle's chords: converge the section, mesh 2, 4, 8 */
                 static const int fm[3] = {2, 4, 8};
                 double v[3], order, ex;

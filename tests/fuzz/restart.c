@@ -17,12 +17,9 @@ static int ready;
 
 static void setup(void)
 {
-    jamfe_mesh me = {0};
     jamfe_material mat = {2e9, 0.42};
     jamfe_rve_opts ro = {0};
-    jamfe_rve_info info;
     jamfe_contact_opts co = {0};
-    char msg[256];
     int anchor;
     ro.geometry = JAMFE_RVE_LAYERS;
     ro.t = 1e-3;
@@ -30,12 +27,8 @@ static void setup(void)
     ro.mesh = 1;
     co.mu = 0.6;
     co.slip_tol = 5e-4;
-    if (jamfe_rve_mesh(&me, &ro, &info, msg, sizeof msg) != JAMFE_OK ||
-        jamfe_model_init(&model, &me, &mat, JAMFE_ELEMENT_HYBRID) != JAMFE_OK ||
-        jamfe_periodic(&model, info.A, 0) != JAMFE_OK || jamfe_contact_setup(&model, &co) != JAMFE_OK ||
-        jamfe_rve_constrain(&model, &info, 101e3, &anchor) != JAMFE_OK)
+    if (jamfe_rve_model(&model, &ro, &mat, &co, 101e3, NULL, &anchor) != JAMFE_OK)
         abort(); /* the harness itself is broken */
-    jamfe_mesh_free(&me);
     ready = 1;
 }
 
