@@ -95,10 +95,10 @@ $(BUILD)/gcc/%: examples/%.c $(HDR) | $(BUILD)/gcc/.dir
 $(BUILD)/jamfe: examples/jamfe.c examples/jamfe_inp.h $(HDR) | $(BUILD)/gcc/.dir
 	gcc $(CSTD) $(OPT) -I. $< -o $@ $(LIBS)
 
-$(BUILD)/gcc/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c $(HDR) | $(BUILD)/gcc/.dir
+$(BUILD)/gcc/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c examples/jamfe_inp.h $(HDR) | $(BUILD)/gcc/.dir
 	gcc $(CSTD) $(OPT) -I. -Itests tests/impl.c $(TEST_SRC) -o $@ $(GSL) $(LIBS)
 
-$(BUILD)/clang/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c $(HDR) | $(BUILD)/clang/.dir
+$(BUILD)/clang/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c examples/jamfe_inp.h $(HDR) | $(BUILD)/clang/.dir
 	clang $(CSTD) $(OPT) -I. -Itests tests/impl.c $(TEST_SRC) -o $@ $(GSL) $(LIBS)
 
 # Both compilers build and run the suite; the totals are summed.
@@ -156,13 +156,26 @@ lint: | build/gcc/.dir
 	cppcheck --std=c99 --enable=warning,performance,portability --error-exitcode=1 --inline-suppr --quiet -I. build/gcc/lint.c
 	clang-tidy build/gcc/lint.c -header-filter='jamfe\.h' --checks='$(TIDY_CHECKS)' --warnings-as-errors='*' --quiet -- -std=c99 -I$(CURDIR)
 
+# Three libFuzzer targets, FUZZ_SECONDS each: the restart reader, the .inp
+# deck reader of --mesh-file and the CLI option parser, each seeded with real
+# inputs (a state file, an exported deck, argument lists).
 FUZZ_SECONDS ?= 60
+FUZZCC = clang -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -I.
 fuzz: build/jamfe | build/gcc/.dir
-	mkdir -p build/fuzz/corpus
-	clang -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -I. tests/fuzz/restart.c -o build/fuzz/restart $(LIBS)
+	mkdir -p build/fuzz/restart.corpus build/fuzz/inp.corpus build/fuzz/cli.corpus
+	$(FUZZCC) tests/fuzz/restart.c -o build/fuzz/restart $(LIBS)
+	$(FUZZCC) tests/fuzz/inp.c -o build/fuzz/inp $(LIBS)
+	$(FUZZCC) tests/fuzz/cli.c -o build/fuzz/cli $(LIBS)
 	build/jamfe --geometry layers --mesh 1 --mode xy --points 1 --quiet --out build/fuzz/seed
-	cp build/fuzz/seed/stepC.state build/fuzz/corpus/seed.state
-	cd build/fuzz && OPENBLAS_NUM_THREADS=1 ./restart -max_total_time=$(FUZZ_SECONDS) corpus
+	cp build/fuzz/seed/stepC.state build/fuzz/restart.corpus/seed.state
+	build/jamfe --geometry square --R 0.5 --mesh 2 --mode xx --quiet --export-inp build/fuzz/inp.corpus/square.inp
+	cp tests/fuzz/two_cubes.inp build/fuzz/inp.corpus/
+	printf -- '--geometry\nsquare\n--R\n0.5\n--mode\nxy\nzz\n--points\n4' > build/fuzz/cli.corpus/a
+	printf -- '--mesh-file\nc.inp\n--lattice\n1,1,1\n--gap\n0,1e-3,0\n--fibre\n0,0,0' > build/fuzz/cli.corpus/b
+	printf -- '--geometry\nlayers\n--E\n2e9\n--nu\n0.42\n--mu\n0.3\n--strain\n-0.01' > build/fuzz/cli.corpus/c
+	cd build/fuzz && OPENBLAS_NUM_THREADS=1 ./restart -max_total_time=$(FUZZ_SECONDS) restart.corpus
+	cd build/fuzz && ./inp -max_total_time=$(FUZZ_SECONDS) -max_len=8192 inp.corpus
+	cd build/fuzz && ./cli -max_total_time=$(FUZZ_SECONDS) -close_fd_mask=3 cli.corpus
 
 check: deps-check
 	$(MAKE) test SAN=1

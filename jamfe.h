@@ -168,6 +168,13 @@ typedef struct jamfe_mesh {
 JAMFE_API jamfe_result jamfe_mesh_add_block(jamfe_mesh *m, int nx, int ny, int nz,
                                             const double corner[8][3], int body,
                                             int *first_node);
+/* Append nn nodes X[3 nn] and ne hexahedra hex[8 ne] (C3D8 order, indices
+   0..nn-1 into the nodes appended here) of bodies body[ne] (NULL: body 0):
+   a mesh from any generator (examples/jamfe_inp.h reads Abaqus decks).
+   JAMFE_ERR_ARG for an index out of range, a negative body or a
+   non-finite coordinate (nothing is appended then). */
+JAMFE_API jamfe_result jamfe_mesh_add(jamfe_mesh *m, int nn, const double *X, int ne, const int *hex,
+                                      const int *body);
 /* Convenience: an axis-aligned box [0,lx] x [0,ly] x [0,lz]. */
 JAMFE_API jamfe_result jamfe_mesh_box(jamfe_mesh *m, int nx, int ny, int nz,
                                       double lx, double ly, double lz);
@@ -216,8 +223,9 @@ typedef struct jamfe_rve_info {
     double area_fraction; /* exact body cross-section area / cell area (fibres) */
     int geometry;         /* JAMFE_RVE_* */
     double gap[3];        /* total gap to close along each axis over one cell */
-    int n_fibres;         /* fibre centre lines (on z = 0) of the cell: 1 square, 2 staggered */
-    double centre[2][3];
+    int n_fibres;         /* fibre centre lines (on z = 0) of the cell: 1 square, 2 staggered
+                             (up to 8 for a user's cell, jamfe --fibre) */
+    double centre[8][3];
     double t;
 } jamfe_rve_info;
 /* Build the RVE mesh (appended to an empty mesh) and its lattice. Returns
@@ -324,10 +332,10 @@ typedef struct jamfe_model {
     double eps_n;             /* normal penalty [stress / length] */
     double s_slip;            /* elastic slip at the onset of sliding [length] */
     double closure[3];        /* Step C: H_ii prescribed first to close the gaps (0: none) */
-    int n_locks, lock_node[8], lock_comp[8], lock_master[8]; /* held in Step C, released in D */
+    int n_locks, lock_node[32], lock_comp[32], lock_master[32]; /* held in Step C, released in D */
     int n_springs;            /* stabilising springs (jamfe_spring) */
-    int spring_node[16][2], spring_comp[16], spring_affine[16];
-    double spring_k[16];
+    int spring_node[40][2], spring_comp[40], spring_affine[40];
+    double spring_k[40];
     double A[9];              /* lattice vectors as columns: A[3*i+k] = (a_k)_i */
     char msg[256];            /* explanation of the last error */
     void *work;               /* solver workspace (private) */
@@ -377,7 +385,7 @@ JAMFE_API jamfe_result jamfe_tie(jamfe_model *m, int node, int comp, int master)
    nodes a and b (b = -1: to the ground). Used with a tiny k to remove a
    zero-energy mode (a fibre's free rotation when its contacts are open or
    all slide) while carrying a negligible force; jamfe_spring_force reports
-   it. At most 16 springs. */
+   it. At most 40 springs. */
 JAMFE_API jamfe_result jamfe_spring(jamfe_model *m, int a, int b, int comp, double k);
 JAMFE_API double jamfe_spring_force(const jamfe_model *m, const jamfe_state *s, int i);
 /* A zero-energy mode while the gaps are open: component comp of node is
@@ -388,7 +396,7 @@ JAMFE_API double jamfe_spring_force(const jamfe_model *m, const jamfe_state *s, 
    ground (a fibre's rotation); master >= 0 ties it to that node through the
    map, so it follows F, and springs it to the master's affine image, so the
    spring carries nothing in a homogeneous deformation (a second fibre or a
-   floating layer). At most 8. */
+   floating layer). At most 32 (8 fibres). */
 JAMFE_API jamfe_result jamfe_lock(jamfe_model *m, int node, int comp, int master, double k);
 /* Start a new step from the state: records the current values as the ramp
    start and resets s->lambda to 0. Call after setting the step's targets. */
@@ -1024,6 +1032,31 @@ JAMFE_API jamfe_result jamfe_mesh_add_block(jamfe_mesh *m, int nx, int ny, int n
     m->n_hex = e0 + nx * ny * nz;
     if (body + 1 > m->n_bodies) m->n_bodies = body + 1;
     if (first_node) *first_node = n0;
+    return JAMFE_OK;
+}
+
+JAMFE_API jamfe_result jamfe_mesh_add(jamfe_mesh *m, int nn, const double *X, int ne, const int *hex,
+                                      const int *body)
+{
+    int n0 = m->n_nodes, e0 = m->n_hex, i;
+    jamfe_result r;
+    if (nn < 0 || ne < 0 || (nn > 0 && !X) || (ne > 0 && !hex)) return JAMFE_ERR_ARG;
+    for (i = 0; i < 3 * nn; i++)
+        if (!isfinite(X[i])) return JAMFE_ERR_ARG;
+    for (i = 0; i < 8 * ne; i++)
+        if (hex[i] < 0 || hex[i] >= nn) return JAMFE_ERR_ARG;
+    for (i = 0; body && i < ne; i++)
+        if (body[i] < 0) return JAMFE_ERR_ARG;
+    if ((double)n0 + nn > 0x7fffffff / 3 || (double)e0 + ne > 0x7fffffff / 8) return JAMFE_ERR_ARG;
+    if ((r = jamfe__mesh_reserve(m, n0 + nn, e0 + ne)) != JAMFE_OK) return r;
+    memcpy(m->X + 3 * (size_t)n0, X, sizeof(double) * 3 * (size_t)nn);
+    for (i = 0; i < 8 * ne; i++) m->hex[8 * (size_t)e0 + i] = n0 + hex[i];
+    for (i = 0; i < ne; i++) {
+        m->body[e0 + i] = body ? body[i] : 0;
+        if (m->body[e0 + i] + 1 > m->n_bodies) m->n_bodies = m->body[e0 + i] + 1;
+    }
+    m->n_nodes = n0 + nn;
+    m->n_hex = e0 + ne;
     return JAMFE_OK;
 }
 
@@ -1974,7 +2007,7 @@ JAMFE_API jamfe_result jamfe_spring(jamfe_model *m, int a, int b, int comp, doub
     if (r != JAMFE_OK) return r;
     if (b >= 0 && (r = jamfe__check_dof(m, b, comp)) != JAMFE_OK) return r;
     if (!(k > 0) || !isfinite(k)) return jamfe__fail(m, JAMFE_ERR_ARG, "spring stiffness must be > 0 (got %g)", k);
-    if (m->n_springs >= 16) return jamfe__fail(m, JAMFE_ERR_ARG, "at most 16 springs");
+    if (m->n_springs >= 40) return jamfe__fail(m, JAMFE_ERR_ARG, "at most 40 springs");
     m->spring_node[m->n_springs][0] = a;
     m->spring_node[m->n_springs][1] = b;
     m->spring_comp[m->n_springs] = comp;
@@ -1986,7 +2019,7 @@ JAMFE_API jamfe_result jamfe_spring(jamfe_model *m, int a, int b, int comp, doub
 JAMFE_API jamfe_result jamfe_lock(jamfe_model *m, int node, int comp, int master, double k)
 {
     jamfe_result r;
-    if (m->n_locks >= 8) return jamfe__fail(m, JAMFE_ERR_ARG, "at most 8 locks");
+    if (m->n_locks >= 32) return jamfe__fail(m, JAMFE_ERR_ARG, "at most 32 locks");
     r = jamfe_spring(m, node, master, comp, k);
     if (r != JAMFE_OK) return r;
     m->spring_affine[m->n_springs - 1] = master >= 0;
@@ -4229,6 +4262,8 @@ JAMFE_API jamfe_result jamfe_rve_constrain(jamfe_model *m, const jamfe_rve_info 
     double d, k_s = 1e-8 * m->mat.E * (m->h_contact > 0 ? m->h_contact : m->lchar);
     for (k = 0; k < 3; k++)
         m->closure[k] = info->gap[k] > 0 ? -(info->gap[k] + (m->eps_n > 0 ? 0.5 * p / m->eps_n : 0.0)) / info->A[4 * k] : 0.0;
+    if (info->n_fibres < 0 || info->n_fibres > 8)
+        return jamfe__fail(m, JAMFE_ERR_ARG, "rve: %d fibres (0 to 8)", info->n_fibres);
     if (info->n_fibres == 0) {
         *anchor = m->rep[0];
         return JAMFE_OK;

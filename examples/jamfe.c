@@ -4,7 +4,9 @@
    Exit status: 0 done; 2 bad input (message names the option and value);
    3 did not converge (rows reached are kept, message says where); 1 other
    failures (output files, memory). */
+#ifndef _POSIX_C_SOURCE
 #define _POSIX_C_SOURCE 200809L
+#endif
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -20,13 +22,19 @@
 #define EXIT_NO_CONVERGENCE 3
 
 typedef struct options {
-    const char *geometry, *cell, *friction, *out, *restart, *export_inp;
+    const char *geometry, *cell, *friction, *out, *restart, *export_inp, *mesh_file;
     double R, E, nu, p, mu, delta, slip_tol, strain, t;
     int mesh, points, quiet, n_modes, modes[9];
+    double lattice[9], gap[3]; /* --mesh-file: lattice vectors (columns), gaps to close */
+    double fibre[8][3];        /* --mesh-file: centre lines of prismatic fibres along z */
+    int n_lattice, set_gap, set_rve, n_fibre; /* counts given; 1 if --R, --delta or --mesh was given */
 } options;
+
+#define PARSE_DONE (-1) /* --help or --version printed: exit 0 */
 
 static const char *usage =
     "usage: jamfe --geometry layers|square|staggered|block [options]\n"
+    "       jamfe --mesh-file FILE.inp --lattice Lx,Ly,Lz [--gap gx,gy,gz] [options]\n"
     "\n"
     "  --geometry G     RVE: layers, square, staggered (fibre arrays) or block (one\n"
     "                   homogeneous 2t x 2t x 2t body: the periodic machinery alone)\n"
@@ -37,6 +45,18 @@ static const char *usage =
     "  --mu v           friction coefficient, >= 0 (default 0.6)\n"
     "  --delta d        gap between bodies in units of t, > 0 (default 0.02 = 1/50)\n"
     "  --mesh n         elements per length t, integer >= 1 (default 4)\n"
+    "  --mesh-file F    read the RVE from an Abaqus/CalculiX deck instead (*NODE,\n"
+    "                   *ELEMENT C3D8/C3D8H/C3D8I/C3D8R, *ELSET, *SURFACE; lengths in\n"
+    "                   the deck's unit, bodies = connected pieces; docs/user-guide.md)\n"
+    "  --lattice v      with --mesh-file: the cell's lattice vectors in the deck's\n"
+    "                   unit, 3 numbers (a box Lx,Ly,Lz) or 9 (a1x,a1y,a1z,a2x,...)\n"
+    "  --gap g          with --mesh-file: total gap between the bodies along each\n"
+    "                   lattice vector, closed first in Step C: gx,gy,gz >= 0\n"
+    "                   (default 0,0,0)\n"
+    "  --fibre x,y,z    with --mesh-file: a node on the centre line of a prismatic\n"
+    "                   fibre along z (repeat for each fibre, at most 8): its rotation\n"
+    "                   about z is locked and, from the second on, its translation\n"
+    "                   follows the first while the gaps close (as the built-in arrays)\n"
     "  --cell C         super (26 periodic images in the contact search) or master\n"
     "                   (default super)\n"
     "  --friction F     penalty (elastic slip) or exact (stick) (default penalty)\n"
@@ -82,6 +102,24 @@ static int number(const char *opt, const char *val, double *out)
     return 0;
 }
 
+/* n_max comma-separated finite numbers; *n receives the count. */
+static int numbers(const char *opt, const char *val, double *out, int n_max, int *n)
+{
+    char buf[512], *q, *c;
+    int rc;
+    if (strlen(val) >= sizeof buf) return bad(opt, val, "too long");
+    snprintf(buf, sizeof buf, "%s", val);
+    *n = 0;
+    for (q = buf;; q = c + 1) {
+        c = strchr(q, ',');
+        if (c) *c = '\0';
+        if (*n == n_max) return bad(opt, val, "too many numbers");
+        if ((rc = number(opt, q, out + (*n)++))) return rc;
+        if (!c) break;
+    }
+    return 0;
+}
+
 static int integer(const char *opt, const char *val, int lo, int hi, int *out)
 {
     char *end;
@@ -101,13 +139,16 @@ static int integer(const char *opt, const char *val, int lo, int hi, int *out)
 
 static int parse(int argc, char **argv, options *o)
 {
-    int i, rc;
+    int i, k, rc;
     o->geometry = NULL;
     o->cell = "super";
     o->friction = "penalty";
     o->out = NULL;
     o->restart = NULL;
     o->export_inp = NULL;
+    o->mesh_file = NULL;
+    o->n_lattice = o->set_gap = o->set_rve = o->n_fibre = 0;
+    memset(o->gap, 0, sizeof o->gap);
     o->R = 0.0;
     o->E = 2e9;
     o->nu = 0.42;
@@ -125,10 +166,10 @@ static int parse(int argc, char **argv, options *o)
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "--help")) {
             fputs(usage, stdout);
-            exit(0);
+            return PARSE_DONE;
         } else if (!strcmp(a, "--version")) {
             printf("jamfe %s\n", JAMFE_VERSION_STRING);
-            exit(0);
+            return PARSE_DONE;
         } else if (!strcmp(a, "--quiet")) {
             o->quiet = 1;
             continue;
@@ -170,7 +211,32 @@ static int parse(int argc, char **argv, options *o)
             o->export_inp = v;
         } else if (!strcmp(a, "--restart")) {
             o->restart = v;
+        } else if (!strcmp(a, "--mesh-file")) {
+            o->mesh_file = v;
+        } else if (!strcmp(a, "--lattice")) {
+            double L[9];
+            int n, c;
+            if ((rc = numbers(a, v, L, 9, &n))) return rc;
+            if (n != 3 && n != 9) return bad(a, v, "3 numbers (a box Lx,Ly,Lz) or 9 (a1x,a1y,a1z,a2x,...,a3z)");
+            memset(o->lattice, 0, sizeof o->lattice);
+            for (c = 0; c < 3; c++) /* vector a_c is column c of A: A[3 i + c] = (a_c)_i */
+                for (k = 0; k < 3; k++) o->lattice[3 * k + c] = n == 3 ? (k == c ? L[c] : 0.0) : L[3 * c + k];
+            if (n == 3 && !(L[0] > 0 && L[1] > 0 && L[2] > 0)) return bad(a, v, "box lengths must be > 0");
+            o->n_lattice = n;
+        } else if (!strcmp(a, "--gap")) {
+            int n;
+            if ((rc = numbers(a, v, o->gap, 3, &n))) return rc;
+            if (n != 3) return bad(a, v, "3 numbers gx,gy,gz");
+            if (o->gap[0] < 0 || o->gap[1] < 0 || o->gap[2] < 0) return bad(a, v, "gaps must be >= 0");
+            o->set_gap = 1;
+        } else if (!strcmp(a, "--fibre")) {
+            int n;
+            if (o->n_fibre == 8) return bad(a, v, "at most 8 fibres");
+            if ((rc = numbers(a, v, o->fibre[o->n_fibre], 3, &n))) return rc;
+            if (n != 3) return bad(a, v, "3 numbers x,y,z: a node on the fibre's centre line");
+            o->n_fibre++;
         } else if (!strcmp(a, "--R")) {
+            o->set_rve = 1;
             if ((rc = number(a, v, &o->R))) return rc;
             if (o->R < 0 || o->R > 1) return bad(a, v, "R is in units of t and must satisfy 0 <= R <= 1");
         } else if (!strcmp(a, "--E")) {
@@ -187,6 +253,7 @@ static int parse(int argc, char **argv, options *o)
             if ((rc = number(a, v, &o->mu))) return rc;
             if (o->mu < 0) return bad(a, v, "the friction coefficient must be >= 0");
         } else if (!strcmp(a, "--delta")) {
+            o->set_rve = 1;
             if ((rc = number(a, v, &o->delta))) return rc;
             if (!(o->delta > 0) || o->delta >= 1) return bad(a, v, "the gap is in units of t and must satisfy 0 < delta < 1");
         } else if (!strcmp(a, "--slip-tol")) {
@@ -196,6 +263,7 @@ static int parse(int argc, char **argv, options *o)
             if ((rc = number(a, v, &o->strain))) return rc;
             if (!(o->strain > -1) || o->strain == 0) return bad(a, v, "F^d_ij - delta_ij must be > -1 and not 0");
         } else if (!strcmp(a, "--mesh")) {
+            o->set_rve = 1;
             if ((rc = integer(a, v, 1, 1000, &o->mesh))) return rc;
         } else if (!strcmp(a, "--points")) {
             if ((rc = integer(a, v, 1, 1000000, &o->points))) return rc;
@@ -204,8 +272,22 @@ static int parse(int argc, char **argv, options *o)
             return EXIT_BAD_INPUT;
         }
     }
+    if (o->mesh_file) { /* the deck replaces the built-in geometry and its parameters */
+        if (o->geometry || o->set_rve) {
+            fprintf(stderr, "jamfe: conflicting options: --mesh-file replaces --geometry, --R, --delta and --mesh\n");
+            return EXIT_BAD_INPUT;
+        }
+        if (!o->n_lattice) {
+            fprintf(stderr, "jamfe: --mesh-file needs --lattice (the cell's lattice vectors in the deck's unit)\n");
+            return EXIT_BAD_INPUT;
+        }
+        o->geometry = "mesh-file";
+    } else if (o->n_lattice || o->set_gap || o->n_fibre) {
+        fprintf(stderr, "jamfe: conflicting options: --lattice, --gap and --fibre go with --mesh-file\n");
+        return EXIT_BAD_INPUT;
+    }
     if (!o->geometry) {
-        fprintf(stderr, "jamfe: --geometry is required (layers, square, staggered or block)\n");
+        fprintf(stderr, "jamfe: --geometry is required (layers, square, staggered or block), or --mesh-file\n");
         return EXIT_BAD_INPUT;
     }
     if (o->n_modes == 0) {
@@ -246,11 +328,19 @@ static void metadata(FILE *f, const options *o, const jamfe_model *m, const jamf
     for (i = 0; i < argc; i++) fprintf(f, " %s", argv[i]);
     /* threaded BLAS sums in another order: bit-identical reruns need the same count */
     fprintf(f, "\n# OPENBLAS_NUM_THREADS %s", getenv("OPENBLAS_NUM_THREADS") ? getenv("OPENBLAS_NUM_THREADS") : "unset");
-    fprintf(f, "\n# geometry %s", o->geometry);
-    num(f, " R ", o->R);
-    num(f, " delta ", o->delta);
-    num(f, " (units of t; t = ", o->t);
-    fprintf(f, " m) mesh %d per t\n#", o->mesh);
+    if (o->mesh_file) { /* lengths in the deck's unit */
+        fprintf(f, "\n# mesh-file %s bodies %d\n# lattice (columns)", o->mesh_file, m->mesh.n_bodies);
+        for (i = 0; i < 9; i++) num(f, " ", o->lattice[i]);
+        fprintf(f, " gap");
+        for (i = 0; i < 3; i++) num(f, " ", o->gap[i]);
+        fprintf(f, "\n#");
+    } else {
+        fprintf(f, "\n# geometry %s", o->geometry);
+        num(f, " R ", o->R);
+        num(f, " delta ", o->delta);
+        num(f, " (units of t; t = ", o->t);
+        fprintf(f, " m) mesh %d per t\n#", o->mesh);
+    }
     num(f, " E ", o->E);
     num(f, " nu ", o->nu);
     num(f, " p ", o->p);
@@ -295,6 +385,81 @@ static int row(void *user, const jamfe_point *pt)
     return 0;
 }
 
+/* A user's RVE from --mesh-file: the deck's mesh, the lattice of --lattice,
+   contact between its bodies (connected pieces) on the free faces or the
+   deck's *SURFACEs, Step C closing the --gap first; the anchor is the
+   first independent node. Errors go to m->msg ("file:line: ..." for the
+   deck); JAMFE_ERR_ARG marks the input's fault. */
+static jamfe_result build_from_deck(const options *o, const jamfe_material *mat, const jamfe_contact_opts *co,
+                                    jamfe_model *m, int *anchor)
+{
+    jamfe_mesh me = {0};
+    jamfe_inp_mesh im;
+    jamfe_rve_info info;
+    jamfe_result r;
+    FILE *f = fopen(o->mesh_file, "rb");
+    char *text = NULL;
+    long n = -1;
+    int k, unused = 0, worst = 0;
+    double q;
+    memset(m, 0, sizeof *m);
+    memset(&im, 0, sizeof im);
+    if (f && fseek(f, 0, SEEK_END) == 0) n = ftell(f);
+    if (!f || n < 0 || fseek(f, 0, SEEK_SET) != 0 || !(text = (char *)malloc((size_t)n + 1)) ||
+        fread(text, 1, (size_t)n, f) != (size_t)n) {
+        snprintf(m->msg, sizeof m->msg, "--mesh-file %s: cannot read: %s", o->mesh_file, strerror(errno));
+        if (f) fclose(f);
+        free(text);
+        return JAMFE_ERR_ARG;
+    }
+    fclose(f);
+    if (jamfe_inp_read(text, (size_t)n, o->mesh_file, &me, &im, m->msg, sizeof m->msg) != 0) {
+        free(text);
+        jamfe_mesh_free(&me);
+        return JAMFE_ERR_ARG;
+    }
+    free(text);
+    if (jamfe_mesh_quality(&me, &q, &worst) != JAMFE_OK) {
+        snprintf(m->msg, sizeof m->msg, "%s: element %d is inverted or degenerate (scaled Jacobian %.3g): its nodes "
+                 "are not in C3D8 order", o->mesh_file, im.elem_id[worst], q);
+        r = JAMFE_ERR_ARG;
+        goto done;
+    }
+    r = jamfe_model_init(m, &me, mat, JAMFE_ELEMENT_HYBRID);
+    if (r == JAMFE_OK) r = jamfe_periodic(m, o->lattice, 0);
+    if (r == JAMFE_ERR_MESH) r = JAMFE_ERR_ARG; /* not periodic with this lattice: the input's fault */
+    if (r != JAMFE_OK) goto done;
+    jamfe_inp_surfaces(m, &im, &unused);
+    if (!o->quiet) {
+        fprintf(stderr, "jamfe: %s: %d nodes, %d elements, %d bodies (", o->mesh_file, me.n_nodes, me.n_hex,
+                me.n_bodies);
+        for (k = 0; k < im.n_bodies && k < 6; k++) fprintf(stderr, "%s%s", k ? ", " : "", im.body_name[k]);
+        fprintf(stderr, "%s), %d contact facets%s\n", im.n_bodies > 6 ? ", ..." : "", m->n_facets,
+                im.n_surf ? " named by *SURFACE" : "");
+        if (unused) fprintf(stderr, "jamfe: %d faces named by *SURFACE are interior or on the cell boundary: "
+                            "not contact faces\n", unused);
+        if (im.skipped[0]) fprintf(stderr, "jamfe: keywords not read (model data jamfe takes from the command line): "
+                                   "%s\n", im.skipped);
+    }
+    *anchor = m->rep[0];
+    if (me.n_bodies > 1 || m->n_facets > 0) {
+        memset(&info, 0, sizeof info);
+        memcpy(info.A, o->lattice, sizeof info.A);
+        for (k = 0; k < 3; k++) info.gap[k] = o->gap[k];
+        info.n_fibres = o->n_fibre;
+        memcpy(info.centre, o->fibre, sizeof o->fibre);
+        /* the length that places the rotation lock (half a fibre up its centre line) */
+        info.t = 0.5 * fmin(hypot(hypot(o->lattice[0], o->lattice[3]), o->lattice[6]),
+                            hypot(hypot(o->lattice[1], o->lattice[4]), o->lattice[7]));
+        r = jamfe_contact_setup(m, co);
+        if (r == JAMFE_OK) r = jamfe_rve_constrain(m, &info, o->p, anchor); /* the gap closure */
+    }
+done:
+    jamfe_mesh_free(&me);
+    jamfe_inp_mesh_free(&im);
+    return r;
+}
+
 /* The RVE of spec section 3 as a periodic model; with contact for the
    geometries that have gaps, whose Step C first closes them under
    displacement control to half the penalty overclosure at p. */
@@ -317,6 +482,7 @@ static jamfe_result build(const options *o, jamfe_model *m, int *anchor)
     co.slip_tol = o->slip_tol;
     co.cell = strcmp(o->cell, "master") ? JAMFE_CELL_SUPER : JAMFE_CELL_MASTER;
     co.friction = strcmp(o->friction, "exact") ? JAMFE_FRICTION_PENALTY : JAMFE_FRICTION_EXACT;
+    if (o->mesh_file) return build_from_deck(o, &mat, &co, m, anchor);
     return jamfe_rve_model(m, &ro, &mat, &co, o->p, NULL, anchor); /* gaps, anchor, fibre locks */
 }
 
@@ -329,7 +495,7 @@ int main(int argc, char **argv)
     jamfe_result r;
     sink k;
     int rc = parse(argc, argv, &o), i, anchor = 0;
-    if (rc) return rc;
+    if (rc) return rc == PARSE_DONE ? 0 : rc;
     k.o = &o;
     k.t0 = now();
     r = build(&o, &m, &anchor);

@@ -63,6 +63,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <math.h>
+#include <errno.h>
+#include <stdarg.h>
 
 typedef struct jamfe_inp_opts {
     double p;          /* Step C pressure */
@@ -385,6 +387,697 @@ fail:
     free(gX);
     free(lists);
     return rc;
+}
+
+/* ========================================================================
+   Reading a user mesh from an Abaqus/CalculiX deck (`jamfe --mesh-file`)
+
+   The subset read: *NODE, *ELEMENT (TYPE = C3D8, C3D8H, C3D8I, C3D8R,
+   C3D8RH: the 8-node brick family; jamfe solves every one with its hybrid
+   element), *ELSET (lists, GENERATE, names of earlier sets) and *SURFACE
+   (TYPE=ELEMENT: element or set, face S1..S6, or no face for every free face).
+   Comments (**), keyword and parameter names and set names are
+   case-insensitive. Everything from the first *STEP on is history data and is
+   not read; other keywords (*MATERIAL, *EQUATION, *NSET, ...) are skipped
+   and listed in im->skipped. One *PART at most (a flat deck is simplest).
+
+   Bodies. jamfe's contact excludes a body's own facets in the master cell,
+   so a body must be one connected piece: the bodies are the connected
+   components of the elements (sharing a node). Each is named after the
+   element set that contains it when the deck's sets (leaving out any set
+   of all elements) partition the elements, "component k" otherwise; a set
+   of two fibres gives two bodies, which therefore touch.
+
+   Contact surfaces: with no *SURFACE, every free face off the cell boundary
+   (jamfe_periodic's rule); with *SURFACEs, only the faces they name
+   (jamfe_inp_surfaces).
+   Errors name the file and line: "cell.inp:12: element 7: node 31 is not
+   defined".
+   ======================================================================== */
+typedef struct jamfe_inp_mesh {
+    int n_nodes, n_hex, n_bodies;
+    int *node_id;          /* [n_nodes] the deck's number of each mesh node */
+    int *elem_id;          /* [n_hex] the deck's number of each element */
+    char (*body_name)[48]; /* [n_bodies] */
+    int named_by_sets;     /* 1: body names from the deck's element sets */
+    int n_surf;            /* element faces named by *SURFACE (0: none given) */
+    int *surf;             /* [2 n_surf] element index, face 0..5 (S1..S6) or -1 (every face) */
+    char skipped[200];     /* keywords skipped, e.g. "*MATERIAL *EQUATION" */
+} jamfe_inp_mesh;
+
+static void jamfe_inp_mesh_free(jamfe_inp_mesh *im)
+{
+    free(im->node_id);
+    free(im->elem_id);
+    free(im->body_name);
+    free(im->surf);
+    memset(im, 0, sizeof *im);
+}
+
+typedef struct jamfe_inp__set {
+    char name[48];
+    int n, cap, line, *id; /* element numbers */
+} jamfe_inp__set;
+
+typedef struct jamfe_inp__rd {
+    const char *p, *end, *file;
+    int line;
+    char *msg;
+    size_t len;
+    char buf[1024];
+    /* nodes: number, line, coordinates; elements: number, line, 8 nodes */
+    int nn, cn, *nid, *nline, ne, ce, *eid, *eline, *enode;
+    double *X;
+    int ns, cs;
+    jamfe_inp__set *set;
+    int nsf, csf, *sfline, *sfface; /* surface entries: element number or set index (< 0: -1 - set) */
+    int *sfref;
+} jamfe_inp__rd;
+
+static int jamfe_inp__err(jamfe_inp__rd *r, int line, const char *fmt, ...)
+{
+    va_list ap;
+    int k = snprintf(r->msg, r->len, "%s:%d: ", r->file, line);
+    va_start(ap, fmt);
+    if (k >= 0 && (size_t)k < r->len) vsnprintf(r->msg + k, r->len - (size_t)k, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+/* The next line into r->buf, trailing blanks and CR removed; 0 at the end. */
+static int jamfe_inp__next(jamfe_inp__rd *r)
+{
+    size_t k = 0;
+    if (r->p >= r->end) return 0;
+    r->line++;
+    while (r->p < r->end && *r->p != '\n') {
+        if (k + 1 >= sizeof r->buf) return jamfe_inp__err(r, r->line, "line longer than %d characters", (int)sizeof r->buf - 2);
+        if (*r->p == '\0') return jamfe_inp__err(r, r->line, "a NUL byte: not a text file");
+        r->buf[k++] = *r->p++;
+    }
+    if (r->p < r->end) r->p++;
+    while (k > 0 && (r->buf[k - 1] == '\r' || r->buf[k - 1] == ' ' || r->buf[k - 1] == '\t')) k--;
+    r->buf[k] = '\0';
+    return 1;
+}
+
+#define JAMFE_INP__MAXF 64 /* fields on one line (Abaqus writes at most 16) */
+
+/* Split r->buf at commas into trimmed fields (in place); returns the count
+   (which may exceed max: only max are stored).
+   A trailing comma gives no empty last field (it continues the line). */
+static int jamfe_inp__fields(char *b, char **f, int max)
+{
+    int n = 0;
+    char *q = b;
+    if (!*b) return 0;
+    for (;;) {
+        char *c = strchr(q, ','), *e;
+        if (c) *c = '\0';
+        while (*q == ' ' || *q == '\t') q++;
+        e = q + strlen(q);
+        while (e > q && (e[-1] == ' ' || e[-1] == '\t')) *--e = '\0';
+        if (n < max) f[n] = q;
+        n++;
+        if (!c) break;
+        q = c + 1;
+        if (!*q) break; /* trailing comma */
+    }
+    return n;
+}
+
+static void jamfe_inp__upper(char *s)
+{
+    for (; *s; s++)
+        if (*s >= 'a' && *s <= 'z') *s = (char)(*s - 'a' + 'A');
+}
+
+static int jamfe_inp__int(const char *s, int *v)
+{
+    char *e;
+    long x;
+    errno = 0;
+    x = strtol(s, &e, 10);
+    if (e == s || *e || errno || x < -2147483647L || x > 2147483647L) return 0;
+    *v = (int)x;
+    return 1;
+}
+
+static int jamfe_inp__real(const char *s, double *v)
+{
+    char *e;
+    errno = 0;
+    *v = strtod(s, &e);
+    return e != s && !*e && errno != ERANGE && isfinite(*v);
+}
+
+/* Grow an array of `size`-byte items to hold n + 1. */
+static int jamfe_inp__grow(void **a, int *cap, int n, size_t size)
+{
+    void *b;
+    int c;
+    if (n < *cap) return 1;
+    if (*cap > 0x3fffffff / 2) return 0;
+    c = *cap ? 2 * *cap : 64;
+    b = realloc(*a, (size_t)c * size);
+    if (!b) return 0;
+    *a = b;
+    *cap = c;
+    return 1;
+}
+
+/* The value of parameter `key` (upper case) on the keyword line f[1..n-1]. */
+static const char *jamfe_inp__param(char **f, int n, const char *key)
+{
+    int i;
+    size_t k = strlen(key);
+    for (i = 1; i < n; i++)
+        if (!strncmp(f[i], key, k)) {
+            const char *v = f[i] + k;
+            while (*v == ' ') v++;
+            if (*v == '=') {
+                v++;
+                while (*v == ' ') v++;
+                return v;
+            }
+            if (!*v) return "";
+        }
+    return NULL;
+}
+
+static int jamfe_inp__setidx(jamfe_inp__rd *r, const char *name, int create, int line)
+{
+    int i;
+    for (i = 0; i < r->ns; i++)
+        if (!strcmp(r->set[i].name, name)) return i;
+    if (!create) return -1;
+    if (strlen(name) >= sizeof r->set[0].name) return jamfe_inp__err(r, line, "set name '%.60s' too long", name), -2;
+    if (!*name) return jamfe_inp__err(r, line, "empty set name"), -2;
+    if (!jamfe_inp__grow((void **)&r->set, &r->cs, r->ns, sizeof *r->set)) return jamfe_inp__err(r, line, "out of memory"), -2;
+    memset(r->set + r->ns, 0, sizeof *r->set);
+    snprintf(r->set[r->ns].name, sizeof r->set[0].name, "%s", name);
+    r->set[r->ns].line = line;
+    return r->ns++;
+}
+
+static int jamfe_inp__setadd(jamfe_inp__rd *r, int s, int id)
+{
+    jamfe_inp__set *t = r->set + s;
+    if (!jamfe_inp__grow((void **)&t->id, &t->cap, t->n, sizeof(int))) return jamfe_inp__err(r, r->line, "out of memory");
+    t->id[t->n++] = id;
+    return 0;
+}
+
+static int jamfe_inp__cmp2(const void *a, const void *b)
+{
+    const int *x = (const int *)a, *y = (const int *)b;
+    return x[0] != y[0] ? (x[0] < y[0] ? -1 : 1) : (x[1] < y[1] ? -1 : x[1] > y[1]);
+}
+
+/* Index of number id in the sorted (number, index) pairs, or -1. */
+static int jamfe_inp__find(const int *pairs, int n, int id)
+{
+    int lo = 0, hi = n - 1;
+    while (lo <= hi) {
+        int mid = lo + (hi - lo) / 2;
+        if (pairs[2 * mid] == id) return pairs[2 * mid + 1];
+        if (pairs[2 * mid] < id) lo = mid + 1;
+        else hi = mid - 1;
+    }
+    return -1;
+}
+
+static int jamfe_inp__root(int *u, int a)
+{
+    while (u[a] != a) a = u[a] = u[u[a]];
+    return a;
+}
+
+static void jamfe_inp__free_rd(jamfe_inp__rd *r)
+{
+    int i;
+    for (i = 0; i < r->ns; i++) free(r->set[i].id);
+    free(r->set);
+    free(r->nid);
+    free(r->nline);
+    free(r->X);
+    free(r->eid);
+    free(r->eline);
+    free(r->enode);
+    free(r->sfline);
+    free(r->sfface);
+    free(r->sfref);
+}
+
+/* The data lines of the keyword being read, until the next keyword. */
+enum { JAMFE_INP__SKIP, JAMFE_INP__NODE, JAMFE_INP__ELEMENT, JAMFE_INP__ELSET, JAMFE_INP__SURFACE };
+
+/* Read the deck text[0..n) (file: the name for messages) into mesh (empty on
+   entry) and im. Returns 0, or -1 with msg "file:line: what". */
+static int jamfe_inp_read(const char *text, size_t n, const char *file, jamfe_mesh *mesh, jamfe_inp_mesh *im,
+                          char *msg, size_t len)
+{
+    jamfe_inp__rd r;
+    int state = JAMFE_INP__SKIP, cur_set = -1, gen = 0, n_part = 0, i, k, rc = -1, got;
+    int pend = 0, pend_line = 0, pend_f[9], elset_all = -1, cont;
+    int *np = NULL, *ep = NULL, *used = NULL, *uf = NULL, *comp = NULL, *body = NULL, *hex = NULL, *owner = NULL;
+    double *X = NULL;
+    memset(&r, 0, sizeof r);
+    memset(im, 0, sizeof *im);
+    r.p = text;
+    r.end = text + n;
+    r.file = file ? file : "deck";
+    r.msg = msg;
+    r.len = len;
+    while ((got = jamfe_inp__next(&r)) > 0) {
+        char *f[JAMFE_INP__MAXF];
+        int nf;
+        if (r.buf[0] == '*' && r.buf[1] == '*') continue; /* comment */
+        if (r.buf[0] == '*') {
+            char kw[64];
+            if (pend) {
+                jamfe_inp__err(&r, pend_line, "element %d has %d nodes, not 8 (C3D8 family)", pend_f[0], pend - 1);
+                goto done;
+            }
+            jamfe_inp__upper(r.buf);
+            nf = jamfe_inp__fields(r.buf, f, JAMFE_INP__MAXF);
+            if (nf > JAMFE_INP__MAXF) {
+                jamfe_inp__err(&r, r.line, "more than %d fields on a line", JAMFE_INP__MAXF);
+                goto done;
+            }
+            snprintf(kw, sizeof kw, "%s", f[0]);
+            state = JAMFE_INP__SKIP;
+            if (!strcmp(kw, "*STEP")) break; /* history data: not the mesh */
+            if (!strcmp(kw, "*NODE")) {
+                state = JAMFE_INP__NODE;
+            } else if (!strcmp(kw, "*ELEMENT")) {
+                const char *t = jamfe_inp__param(f, nf, "TYPE"), *es = jamfe_inp__param(f, nf, "ELSET");
+                if (!t || !*t) {
+                    jamfe_inp__err(&r, r.line, "*ELEMENT without TYPE=");
+                    goto done;
+                }
+                if (strcmp(t, "C3D8") && strcmp(t, "C3D8H") && strcmp(t, "C3D8I") && strcmp(t, "C3D8R") &&
+                    strcmp(t, "C3D8RH")) {
+                    jamfe_inp__err(&r, r.line, "element type %.20s is not read (the 8-node bricks C3D8, C3D8H, C3D8I, "
+                                   "C3D8R, C3D8RH are)", t);
+                    goto done;
+                }
+                cur_set = -1;
+                if (es && (cur_set = jamfe_inp__setidx(&r, es, 1, r.line)) < 0) goto done;
+                state = JAMFE_INP__ELEMENT;
+            } else if (!strcmp(kw, "*ELSET")) {
+                const char *es = jamfe_inp__param(f, nf, "ELSET");
+                if (!es || !*es) {
+                    jamfe_inp__err(&r, r.line, "*ELSET without ELSET=");
+                    goto done;
+                }
+                if ((cur_set = jamfe_inp__setidx(&r, es, 1, r.line)) < 0) goto done;
+                gen = jamfe_inp__param(f, nf, "GENERATE") != NULL;
+                state = JAMFE_INP__ELSET;
+            } else if (!strcmp(kw, "*SURFACE")) {
+                const char *t = jamfe_inp__param(f, nf, "TYPE");
+                if (t && strcmp(t, "ELEMENT")) {
+                    jamfe_inp__err(&r, r.line, "*SURFACE, TYPE=%.20s is not read (TYPE=ELEMENT is)", t);
+                    goto done;
+                }
+                state = JAMFE_INP__SURFACE;
+            } else if (!strcmp(kw, "*INCLUDE")) {
+                jamfe_inp__err(&r, r.line, "*INCLUDE is not read: paste the included file into the deck");
+                goto done;
+            } else if (!strcmp(kw, "*PART")) {
+                if (++n_part > 1) {
+                    jamfe_inp__err(&r, r.line, "a second *PART: write the assembly as one flat deck (no parts)");
+                    goto done;
+                }
+            } else if (!strcmp(kw, "*INSTANCE") || !strcmp(kw, "*END PART") || !strcmp(kw, "*ASSEMBLY") ||
+                       !strcmp(kw, "*END INSTANCE") || !strcmp(kw, "*END ASSEMBLY") || !strcmp(kw, "*HEADING")) {
+                if (!strcmp(kw, "*INSTANCE")) state = -1; /* must have no data lines (no transformation) */
+                if (!strcmp(kw, "*HEADING")) state = -2;  /* free text */
+            } else if (!strstr(im->skipped, kw)) {
+                size_t l = strlen(im->skipped);
+                if (l + strlen(kw) + 2 < sizeof im->skipped)
+                    snprintf(im->skipped + l, sizeof im->skipped - l, "%s%s", l ? " " : "", kw);
+            }
+            continue;
+        }
+        if (state == -2 || state == JAMFE_INP__SKIP) continue;
+        if (!r.buf[0]) continue;
+        if (state == -1) {
+            jamfe_inp__err(&r, r.line, "*INSTANCE with a translation or rotation is not read");
+            goto done;
+        }
+        cont = r.buf[strlen(r.buf) - 1] == ','; /* an element continued on the next line */
+        nf = jamfe_inp__fields(r.buf, f, JAMFE_INP__MAXF);
+        if (nf > JAMFE_INP__MAXF) {
+            jamfe_inp__err(&r, r.line, "more than %d fields on a line", JAMFE_INP__MAXF);
+            goto done;
+        }
+        if (state == JAMFE_INP__NODE) {
+            double x[3] = {0, 0, 0};
+            int id;
+            if (nf < 2 || nf > 4) {
+                jamfe_inp__err(&r, r.line, "a node line is 'number, x, y, z' (%d fields)", nf);
+                goto done;
+            }
+            if (!jamfe_inp__int(f[0], &id) || id < 1) {
+                jamfe_inp__err(&r, r.line, "node number '%.30s' is not a positive integer", f[0]);
+                goto done;
+            }
+            for (k = 1; k < nf; k++)
+                if (!jamfe_inp__real(f[k], x + k - 1)) {
+                    jamfe_inp__err(&r, r.line, "node %d: coordinate '%.30s' is not a finite number", id, f[k]);
+                    goto done;
+                }
+            if (!jamfe_inp__grow((void **)&r.nid, &r.cn, r.nn, sizeof(int)) ||
+                !(r.nline = (int *)realloc(r.nline, sizeof(int) * (size_t)r.cn)) ||
+                !(r.X = (double *)realloc(r.X, sizeof(double) * 3 * (size_t)r.cn))) {
+                jamfe_inp__err(&r, r.line, "out of memory");
+                goto done;
+            }
+            r.nid[r.nn] = id;
+            r.nline[r.nn] = r.line;
+            memcpy(r.X + 3 * (size_t)r.nn, x, sizeof x);
+            r.nn++;
+        } else if (state == JAMFE_INP__ELEMENT) {
+            /* number and 8 nodes, possibly continued on the next lines */
+            if (pend == 0) pend_line = r.line;
+            for (k = 0; k < nf; k++) {
+                int v;
+                if (pend >= 9) {
+                    jamfe_inp__err(&r, pend_line, "element %d has more than 8 nodes (C3D8 family)", pend_f[0]);
+                    goto done;
+                }
+                if (!jamfe_inp__int(f[k], &v) || v < 1) {
+                    jamfe_inp__err(&r, r.line, "'%.30s' is not a positive integer (element number and 8 nodes)", f[k]);
+                    goto done;
+                }
+                pend_f[pend++] = v;
+            }
+            if (pend < 9 && cont) continue;
+            if (pend != 9) {
+                jamfe_inp__err(&r, pend_line, "element %d has %d nodes, not 8 (C3D8 family)", pend_f[0], pend - 1);
+                goto done;
+            }
+            pend = 0;
+            if (!jamfe_inp__grow((void **)&r.eid, &r.ce, r.ne, sizeof(int)) ||
+                !(r.eline = (int *)realloc(r.eline, sizeof(int) * (size_t)r.ce)) ||
+                !(r.enode = (int *)realloc(r.enode, sizeof(int) * 8 * (size_t)r.ce))) {
+                jamfe_inp__err(&r, r.line, "out of memory");
+                goto done;
+            }
+            r.eid[r.ne] = pend_f[0];
+            r.eline[r.ne] = pend_line;
+            memcpy(r.enode + 8 * (size_t)r.ne, pend_f + 1, 8 * sizeof(int));
+            r.ne++;
+            if (cur_set >= 0 && jamfe_inp__setadd(&r, cur_set, pend_f[0])) goto done;
+        } else if (state == JAMFE_INP__ELSET) {
+            if (gen) {
+                int a, b, c = 1;
+                if ((nf != 2 && nf != 3) || !jamfe_inp__int(f[0], &a) || !jamfe_inp__int(f[1], &b) ||
+                    (nf == 3 && !jamfe_inp__int(f[2], &c)) || a < 1 || b < a || c < 1 || (double)(b - a) / c > 1e8) {
+                    jamfe_inp__err(&r, r.line, "*ELSET, GENERATE takes 'first, last[, step]' with 1 <= first <= last");
+                    goto done;
+                }
+                for (k = a; k <= b; k += c) {
+                    if (jamfe_inp__setadd(&r, cur_set, k)) goto done;
+                    if (k > 2147483647 - c) break;
+                }
+            } else
+                for (k = 0; k < nf; k++) {
+                    int v;
+                    if (!*f[k]) continue;
+                    if (jamfe_inp__int(f[k], &v)) {
+                        if (v < 1) {
+                            jamfe_inp__err(&r, r.line, "element number %d in *ELSET %s", v, r.set[cur_set].name);
+                            goto done;
+                        }
+                        if (jamfe_inp__setadd(&r, cur_set, v)) goto done;
+                    } else { /* the members of an earlier set */
+                        int s, q;
+                        jamfe_inp__upper(f[k]);
+                        s = jamfe_inp__setidx(&r, f[k], 0, r.line);
+                        if (s < 0 || s == cur_set) {
+                            jamfe_inp__err(&r, r.line, "'%.40s' is neither an element number nor an earlier element set",
+                                           f[k]);
+                            goto done;
+                        }
+                        for (q = 0; q < r.set[s].n; q++)
+                            if (jamfe_inp__setadd(&r, cur_set, r.set[s].id[q])) goto done;
+                    }
+                }
+        } else if (state == JAMFE_INP__SURFACE) {
+            int face = -1, ref, v;
+            if (nf < 1 || nf > 2 || !*f[0]) {
+                jamfe_inp__err(&r, r.line, "a *SURFACE line is 'element or element set, S1..S6'");
+                goto done;
+            }
+            if (nf == 2) {
+                jamfe_inp__upper(f[1]);
+                if (f[1][0] != 'S' || f[1][1] < '1' || f[1][1] > '6' || f[1][2]) {
+                    jamfe_inp__err(&r, r.line, "face '%.20s': hexahedra have faces S1..S6", f[1]);
+                    goto done;
+                }
+                face = f[1][1] - '1';
+            }
+            if (jamfe_inp__int(f[0], &v)) {
+                if (v < 1) {
+                    jamfe_inp__err(&r, r.line, "element number %d in *SURFACE", v);
+                    goto done;
+                }
+                ref = v;
+            } else {
+                jamfe_inp__upper(f[0]);
+                ref = jamfe_inp__setidx(&r, f[0], 0, r.line);
+                if (ref < 0) {
+                    jamfe_inp__err(&r, r.line, "'%.40s' is neither an element number nor an earlier element set", f[0]);
+                    goto done;
+                }
+                ref = -1 - ref;
+            }
+            if (!jamfe_inp__grow((void **)&r.sfref, &r.csf, r.nsf, sizeof(int)) ||
+                !(r.sfline = (int *)realloc(r.sfline, sizeof(int) * (size_t)r.csf)) ||
+                !(r.sfface = (int *)realloc(r.sfface, sizeof(int) * (size_t)r.csf))) {
+                jamfe_inp__err(&r, r.line, "out of memory");
+                goto done;
+            }
+            r.sfref[r.nsf] = ref;
+            r.sfline[r.nsf] = r.line;
+            r.sfface[r.nsf++] = face;
+        }
+    }
+    if (got < 0) goto done;
+    if (pend) {
+        jamfe_inp__err(&r, pend_line, "element %d has %d nodes, not 8 (C3D8 family)", pend_f[0], pend - 1);
+        goto done;
+    }
+    /* number -> index maps; duplicates are errors */
+    np = (int *)malloc(sizeof(int) * 2 * (size_t)(r.nn + 1));
+    ep = (int *)malloc(sizeof(int) * 2 * (size_t)(r.ne + 1));
+    used = (int *)malloc(sizeof(int) * (size_t)(r.nn + 1));
+    hex = (int *)malloc(sizeof(int) * 8 * (size_t)(r.ne + 1));
+    if (!np || !ep || !used || !hex) {
+        jamfe_inp__err(&r, r.line, "out of memory");
+        goto done;
+    }
+    for (i = 0; i < r.nn; i++) {
+        np[2 * i] = r.nid[i];
+        np[2 * i + 1] = i;
+    }
+    qsort(np, (size_t)r.nn, 2 * sizeof(int), jamfe_inp__cmp2);
+    for (i = 1; i < r.nn; i++)
+        if (np[2 * i] == np[2 * i - 2]) {
+            jamfe_inp__err(&r, r.nline[np[2 * i + 1]], "node %d defined again (first at line %d)", np[2 * i],
+                           r.nline[np[2 * i - 1]]);
+            goto done;
+        }
+    if (r.ne == 0) {
+        jamfe_inp__err(&r, r.line, "no *ELEMENT of the C3D8 family in the deck");
+        goto done;
+    }
+    for (i = 0; i < r.ne; i++) {
+        ep[2 * i] = r.eid[i];
+        ep[2 * i + 1] = i;
+    }
+    qsort(ep, (size_t)r.ne, 2 * sizeof(int), jamfe_inp__cmp2);
+    for (i = 1; i < r.ne; i++)
+        if (ep[2 * i] == ep[2 * i - 2]) {
+            jamfe_inp__err(&r, r.eline[ep[2 * i + 1]], "element %d defined again (first at line %d)", ep[2 * i],
+                           r.eline[ep[2 * i - 1]]);
+            goto done;
+        }
+    /* nodes used by elements, in the deck's order (unused ones, such as
+       virtual nodes of *EQUATIONs, are dropped) */
+    for (i = 0; i < r.nn; i++) used[i] = -1;
+    for (i = 0; i < r.ne; i++)
+        for (k = 0; k < 8; k++) {
+            int q = jamfe_inp__find(np, r.nn, r.enode[8 * i + k]), a;
+            if (q < 0) {
+                jamfe_inp__err(&r, r.eline[i], "element %d: node %d is not defined", r.eid[i], r.enode[8 * i + k]);
+                goto done;
+            }
+            for (a = 0; a < k; a++)
+                if (r.enode[8 * i + a] == r.enode[8 * i + k]) {
+                    jamfe_inp__err(&r, r.eline[i], "element %d: node %d appears twice", r.eid[i], r.enode[8 * i + k]);
+                    goto done;
+                }
+            used[q] = 0;
+            hex[8 * i + k] = q;
+        }
+    im->n_nodes = 0;
+    for (i = 0; i < r.nn; i++)
+        if (used[i] == 0) used[i] = im->n_nodes++;
+    X = (double *)malloc(sizeof(double) * 3 * (size_t)im->n_nodes);
+    im->node_id = (int *)malloc(sizeof(int) * (size_t)im->n_nodes);
+    im->elem_id = (int *)malloc(sizeof(int) * (size_t)r.ne);
+    uf = (int *)malloc(sizeof(int) * (size_t)im->n_nodes);
+    comp = (int *)malloc(sizeof(int) * (size_t)im->n_nodes);
+    body = (int *)malloc(sizeof(int) * (size_t)r.ne);
+    owner = (int *)malloc(sizeof(int) * (size_t)r.ne);
+    if (!X || !im->node_id || !im->elem_id || !uf || !comp || !body || !owner) {
+        jamfe_inp__err(&r, r.line, "out of memory");
+        goto done;
+    }
+    for (i = 0; i < r.nn; i++)
+        if (used[i] >= 0) {
+            memcpy(X + 3 * (size_t)used[i], r.X + 3 * (size_t)i, 3 * sizeof(double));
+            im->node_id[used[i]] = r.nid[i];
+        }
+    for (i = 0; i < 8 * r.ne; i++) hex[i] = used[hex[i]];
+    for (i = 0; i < r.ne; i++) im->elem_id[i] = r.eid[i];
+    im->n_hex = r.ne;
+
+    /* bodies: connected components, numbered by their first element */
+    for (i = 0; i < im->n_nodes; i++) uf[i] = i, comp[i] = -1;
+    for (i = 0; i < r.ne; i++)
+        for (k = 1; k < 8; k++) {
+            int a = jamfe_inp__root(uf, hex[8 * i]), b = jamfe_inp__root(uf, hex[8 * i + k]);
+            if (a != b) uf[a < b ? b : a] = a < b ? a : b;
+        }
+    im->n_bodies = 0;
+    for (i = 0; i < r.ne; i++) {
+        int a = jamfe_inp__root(uf, hex[8 * i]);
+        if (comp[a] < 0) comp[a] = im->n_bodies++;
+        body[i] = comp[a];
+    }
+    /* names: from the element sets when they (without a set of all elements) partition the elements */
+    for (i = 0; i < r.ne; i++) owner[i] = -1;
+    im->named_by_sets = 1;
+    for (k = 0; k < r.ns && im->named_by_sets; k++) {
+        int q;
+        for (q = 0; q < r.set[k].n; q++) {
+            int e = jamfe_inp__find(ep, r.ne, r.set[k].id[q]);
+            if (e < 0) {
+                jamfe_inp__err(&r, r.set[k].line, "element set %s: element %d is not defined", r.set[k].name,
+                               r.set[k].id[q]);
+                goto done;
+            }
+        }
+        if (r.set[k].n >= r.ne && elset_all < 0) { /* a set of every element (say EALL) names nothing */
+            int all = 1, *seen = (int *)calloc((size_t)r.ne, sizeof(int));
+            if (!seen) {
+                jamfe_inp__err(&r, r.line, "out of memory");
+                goto done;
+            }
+            for (q = 0; q < r.set[k].n; q++) seen[jamfe_inp__find(ep, r.ne, r.set[k].id[q])] = 1;
+            for (q = 0; q < r.ne; q++) all &= seen[q];
+            free(seen);
+            if (all) {
+                elset_all = k;
+                continue;
+            }
+        }
+        for (q = 0; q < r.set[k].n; q++) {
+            int e = jamfe_inp__find(ep, r.ne, r.set[k].id[q]);
+            if (owner[e] >= 0 && owner[e] != k) im->named_by_sets = 0;
+            owner[e] = k;
+        }
+    }
+    for (i = 0; i < r.ne && im->named_by_sets; i++) /* every element in exactly one set */
+        if (owner[i] < 0) im->named_by_sets = 0;
+    im->body_name = (char(*)[48])calloc((size_t)im->n_bodies, sizeof *im->body_name);
+    if (!im->body_name) {
+        jamfe_inp__err(&r, r.line, "out of memory");
+        goto done;
+    }
+    for (i = 0; i < r.ne; i++) {
+        char *nm = im->body_name[body[i]];
+        if (nm[0]) continue;
+        if (im->named_by_sets) snprintf(nm, sizeof im->body_name[0], "%s", r.set[owner[i]].name);
+        else snprintf(nm, sizeof im->body_name[0], "component %d", body[i]);
+    }
+
+    /* surfaces: element index and face */
+    {
+        int total = 0, q, w = 0;
+        for (i = 0; i < r.nsf; i++) total += r.sfref[i] >= 0 ? 1 : r.set[-1 - r.sfref[i]].n;
+        im->surf = (int *)malloc(sizeof(int) * 2 * (size_t)(total + 1));
+        if (!im->surf) {
+            jamfe_inp__err(&r, r.line, "out of memory");
+            goto done;
+        }
+        for (i = 0; i < r.nsf; i++) {
+            int cnt = r.sfref[i] >= 0 ? 1 : r.set[-1 - r.sfref[i]].n;
+            for (q = 0; q < cnt; q++) {
+                int id = r.sfref[i] >= 0 ? r.sfref[i] : r.set[-1 - r.sfref[i]].id[q];
+                int e = jamfe_inp__find(ep, r.ne, id);
+                if (e < 0) {
+                    jamfe_inp__err(&r, r.sfline[i], "*SURFACE: element %d is not defined", id);
+                    goto done;
+                }
+                im->surf[2 * w] = e;
+                im->surf[2 * w + 1] = r.sfface[i];
+                w++;
+            }
+        }
+        im->n_surf = w;
+    }
+    if (jamfe_mesh_add(mesh, im->n_nodes, X, r.ne, hex, body) != JAMFE_OK) {
+        jamfe_inp__err(&r, r.line, "out of memory");
+        goto done;
+    }
+    rc = 0;
+done:
+    if (rc) jamfe_inp_mesh_free(im);
+    jamfe_inp__free_rd(&r);
+    free(np);
+    free(ep);
+    free(used);
+    free(hex);
+    free(X);
+    free(uf);
+    free(comp);
+    free(body);
+    free(owner);
+    return rc;
+}
+
+/* Keep only the contact facets that the deck's *SURFACEs name (no-op when
+   it has none). *n_named receives the number of named faces that are no
+   contact facet (interior, or in a cell-boundary plane). Call after
+   jamfe_periodic and before jamfe_contact_setup. */
+static void jamfe_inp_surfaces(jamfe_model *m, const jamfe_inp_mesh *im, int *n_unused)
+{
+    int i, k, w = 0, *mark;
+    *n_unused = 0;
+    if (im->n_surf == 0) return;
+    mark = (int *)calloc(6 * (size_t)m->mesh.n_hex, sizeof(int)); /* 1 named, 2 named and a facet */
+    if (!mark) return;
+    for (i = 0; i < im->n_surf; i++)
+        for (k = 0; k < 6; k++)
+            if (im->surf[2 * i + 1] < 0 || im->surf[2 * i + 1] == k) mark[6 * im->surf[2 * i] + k] |= 1;
+    for (i = 0; i < m->n_facets; i++) {
+        int e = m->facet_hex[2 * i], f = m->facet_hex[2 * i + 1];
+        if (!(mark[6 * e + f] & 1)) continue;
+        mark[6 * e + f] |= 2;
+        memmove(m->facet + 4 * w, m->facet + 4 * i, 4 * sizeof(int));
+        m->facet_hex[2 * w] = e;
+        m->facet_hex[2 * w + 1] = f;
+        m->facet_body[w++] = m->facet_body[i];
+    }
+    m->n_facets = w;
+    for (i = 0; i < im->n_surf; i++)
+        if (im->surf[2 * i + 1] >= 0 && mark[6 * im->surf[2 * i] + im->surf[2 * i + 1]] == 1) (*n_unused)++;
+    free(mark);
 }
 
 #endif /* JAMFE_INP_H */

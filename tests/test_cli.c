@@ -106,6 +106,61 @@ static int run(const char *args, char *out, size_t len)
     return st >= 0 && (st & 0x7f) == 0 ? (st >> 8) & 0xff : -1;
 }
 
+/* s_xy of the xy rows of CSV text, at most n; returns the count. */
+static int sxy_rows(const char *csv, double *v, int n)
+{
+    int k = 0;
+    const char *l = csv;
+    while (k < n && (l = strstr(l, "xy,")) != NULL) {
+        char *e;
+        if (l == csv || l[-1] == '\n') {
+            strtod(l + 3, &e); /* Fd */
+            strtod(e + 1, &e); /* s_xx */
+            v[k++] = strtod(e + 1, NULL);
+        }
+        l += 3;
+    }
+    return k;
+}
+
+/* --mesh-file: the layered RVE exported as a deck and read back is the
+   built-in model (coordinates rounded to 13 digits by the deck); a bad
+   deck and a lattice that does not fit the mesh are input errors. */
+static void mesh_file(char *out, size_t len)
+{
+    static char ref[1 << 16];
+    char deck[512], a1[1400];
+    double a[5], b[5], worst = 0;
+    int rc, na, nb, i;
+    FILE *f;
+    th_path(deck, sizeof deck, "cli_layers.inp");
+    snprintf(a1, sizeof a1, "--geometry layers --mesh 2 --mode xx --quiet --export-inp %s", deck);
+    rc = run(a1, out, len);
+    rc |= run("--geometry layers --mesh 2 --mode xy --points 5 --quiet", ref, sizeof ref);
+    snprintf(a1, sizeof a1, "--mesh-file %s --lattice 0.002,0.00102,0.002 --gap 0,2e-5,0 --mode xy --points 5", deck);
+    rc |= run(a1, out, len);
+    na = sxy_rows(ref, a, 5);
+    nb = sxy_rows(out, b, 5);
+    for (i = 0; i < na && i < nb; i++) worst = fmax(worst, fabs(b[i] - a[i]) / fabs(a[i]));
+    th_check(rc == 0 && na == 5 && nb == 5 && worst < 1e-8 && strstr(out, "2 bodies (BODY0, BODY1)"),
+             "cli --mesh-file: the exported layered deck read back gives the built-in xy rows",
+             "exit %d, %d/%d rows, largest relative difference %.2g", rc, na, nb, worst);
+    snprintf(a1, sizeof a1, "--mesh-file %s --lattice 0.002,0.002,0.002 --mode xy --points 1 --quiet", deck);
+    rc = run(a1, out, len);
+    th_check(rc == 2 && strstr(out, "periods along lattice vector a2"), "cli --mesh-file with a wrong lattice: exit 2",
+             "exit %d: %.160s", rc, out);
+    f = fopen(deck, "w");
+    if (f) {
+        fputs("*NODE\n1, 0, 0, 0\n*ELEMENT, TYPE=C3D8\n1, 1, 2, 3, 4, 5, 6, 7, 8\n", f);
+        fclose(f);
+    }
+    snprintf(a1, sizeof a1, "--mesh-file %s --lattice 1,1,1 --quiet", deck);
+    rc = run(a1, out, len);
+    th_check(rc == 2 && strstr(out, "cli_layers.inp:4: element 1: node 2 is not defined"),
+             "cli --mesh-file with a bad deck: exit 2, file and line named", "exit %d: %.160s", rc, out);
+    remove(deck);
+}
+
 void test_cli(void)
 {
     killed_run();
@@ -133,6 +188,16 @@ void test_cli(void)
         {"--geometry block --bogus 1", "unknown option"},
         {"--geometry block --E", "missing value"},
         {"--mode xy", "--geometry is required"},
+        {"--mesh-file a.inp --geometry layers --lattice 1,1,1", "conflicting options"},
+        {"--mesh-file a.inp --mesh 2 --lattice 1,1,1", "conflicting options"},
+        {"--geometry layers --lattice 1,1,1", "conflicting options"},
+        {"--geometry layers --fibre 0,0,0", "conflicting options"},
+        {"--mesh-file a.inp", "needs --lattice"},
+        {"--mesh-file a.inp --lattice 1,2", "--lattice"},
+        {"--mesh-file a.inp --lattice 1,0,1", "--lattice"},
+        {"--mesh-file a.inp --lattice 1,1,1 --gap 0,-1,0", "--gap"},
+        {"--mesh-file a.inp --lattice 1,1,1 --fibre 0,0", "--fibre"},
+        {"--mesh-file /nonexistent/a.inp --lattice 1,1,1", "cannot read"},
     };
     size_t i;
     int rc;
@@ -189,6 +254,7 @@ void test_cli(void)
         th_check(rc == 0 && rc2 == 0 && strlen(out) > 200 && !strcmp(out, again),
                  "cli: a repeated run gives bit-identical CSV and metadata", "exit %d/%d, %zu bytes", rc, rc2, strlen(out));
     }
+    mesh_file(out, sizeof out);
     {   /* --restart: Step D from the saved Step C state gives the same rows */
         static char out2[1 << 16];
         char dir[512], a1[1024], st[600], csv[600];

@@ -15,6 +15,7 @@ void test_geometry(void);
 void test_contact(void);
 void test_hertz(void);
 void test_tutorials(void);
+void test_inp(void);
 
 int main(int argc, char **argv)
 {
@@ -31,6 +32,7 @@ int main(int argc, char **argv)
     test_geometry();
     test_contact();
     test_hertz();
+    test_inp();
     test_cli();
     test_tutorials();
     printf("%d passed, %d failed\n", th_pass, th_fail);
