@@ -10,7 +10,9 @@
 #   make bench        benchmarks (bench/README.md explains the figures)
 #   make crosscheck   jamfe against CalculiX on the layered RVE (crosscheck/README.md)
 #   make check        the tests under ASan+UBSan, valgrind, cppcheck and clang-tidy
-#   make fuzz         libFuzzer on the restart reader (FUZZ_SECONDS, default 60)
+#   make fuzz         libFuzzer on the restart reader, the .inp reader and the CLI
+#                     parser (FUZZ_SECONDS each, default 60)
+#   UMFPACK=0         build without the optional sparse backend (LAPACK only)
 #   make install      header and pkg-config file under PREFIX (/usr/local)
 
 PREFIX  ?= /usr/local
@@ -35,8 +37,19 @@ endif
 # Tests, verify and figures run single-threaded; set it yourself to override.
 test valgrind verify figures: export OPENBLAS_NUM_THREADS ?= 1
 
+# The optional sparse direct backend (SuiteSparse's UMFPACK, compiled in with
+# -DJAMFE_UMFPACK; docs/theory.md 7.6). The CLI, verify and the clang test
+# build use it; the gcc test build, the examples and bench_solver keep the
+# LAPACK-only reference path. `make UMFPACK=0 ...`: nothing uses it.
+UMFPACK ?= 1
+ifeq ($(UMFPACK),1)
+  SPARSE      = -DJAMFE_UMFPACK
+  SPARSE_LIBS = -lumfpack
+  PKG_SPARSE  = libsuitesparse-dev
+endif
+
 # Debian packages each group needs (installed by `deps-*` when run as root)
-PKG_BUILD   = gcc make liblapack-dev libopenblas-dev
+PKG_BUILD   = gcc make liblapack-dev libopenblas-dev $(PKG_SPARSE)
 PKG_TEST    = $(PKG_BUILD) clang libgsl-dev
 PKG_CHECK   = $(PKG_TEST) valgrind cppcheck clang-tidy
 PKG_FIGURES = $(PKG_TEST) gnuplot-nox
@@ -63,6 +76,7 @@ define need_pkgs
 	    gnuplot-nox) command -v gnuplot >/dev/null 2>&1 || missing="$$missing $$p";; \
 	    liblapack-dev) command -v gcc >/dev/null 2>&1 && probe "" "$(LAPACK)" || missing="$$missing $$p";; \
 	    libgsl-dev) command -v gcc >/dev/null 2>&1 && probe "#include <gsl/gsl_fit.h>" "$(GSL)" || missing="$$missing $$p";; \
+	    libsuitesparse-dev) command -v gcc >/dev/null 2>&1 && probe "#include <suitesparse/umfpack.h>" "-lumfpack" || missing="$$missing $$p";; \
 	    *) if command -v dpkg-query >/dev/null 2>&1; then \
 	         dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; fi;; \
 	  esac; \
@@ -93,15 +107,16 @@ $(BUILD)/gcc/%: examples/%.c $(HDR) | $(BUILD)/gcc/.dir
 
 # the command-line program of spec section 8
 $(BUILD)/jamfe: examples/jamfe.c examples/jamfe_inp.h $(HDR) | $(BUILD)/gcc/.dir
-	gcc $(CSTD) $(OPT) -I. $< -o $@ $(LIBS)
+	gcc $(CSTD) $(OPT) $(SPARSE) -I. $< -o $@ $(SPARSE_LIBS) $(LIBS)
 
 $(BUILD)/gcc/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c examples/jamfe_inp.h $(HDR) | $(BUILD)/gcc/.dir
 	gcc $(CSTD) $(OPT) -I. -Itests tests/impl.c $(TEST_SRC) -o $@ $(GSL) $(LIBS)
 
 $(BUILD)/clang/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c examples/jamfe_inp.h $(HDR) | $(BUILD)/clang/.dir
-	clang $(CSTD) $(OPT) -I. -Itests tests/impl.c $(TEST_SRC) -o $@ $(GSL) $(LIBS)
+	clang $(CSTD) $(OPT) $(SPARSE) -I. -Itests tests/impl.c $(TEST_SRC) -o $@ $(GSL) $(SPARSE_LIBS) $(LIBS)
 
-# Both compilers build and run the suite; the totals are summed.
+# Both compilers build and run the suite (clang with the sparse backend when
+# UMFPACK=1, gcc with LAPACK only); the totals are summed.
 test: deps-test $(BUILD)/jamfe $(addprefix $(BUILD)/gcc/,$(EXAMPLES)) $(BUILD)/gcc/test_jamfe $(BUILD)/clang/test_jamfe
 	@pass=0; fail=0; \
 	for cc in gcc clang; do \
@@ -120,7 +135,7 @@ valgrind: deps-check build/jamfe build/gcc/test_jamfe
 
 # ---------------------------------------------------------------- verify, bench
 build/gcc/verify_%: verify/%.c $(HDR) | build/gcc/.dir
-	gcc $(CSTD) -O2 -g -I. $< -o $@ $(GSL) $(LIBS)
+	gcc $(CSTD) -O2 -g $(SPARSE) -I. $< -o $@ $(GSL) $(SPARSE_LIBS) $(LIBS)
 
 VERIFY = $(patsubst verify/%.c,build/gcc/verify_%,$(wildcard verify/*.c))
 verify: deps-test $(VERIFY)
@@ -129,7 +144,11 @@ verify: deps-test $(VERIFY)
 build/gcc/bench_%: bench/%.c $(HDR) | build/gcc/.dir
 	gcc $(CSTD) -O3 -march=native -g -I. $< -o $@ $(LIBS)
 
-BENCH = $(patsubst bench/%.c,build/gcc/bench_%,$(wildcard bench/*.c))
+# bench_rve_umfpack: bench/rve.c with the sparse backend, beside the LAPACK one
+build/gcc/bench_rve_umfpack: bench/rve.c $(HDR) | build/gcc/.dir
+	gcc $(CSTD) -O3 -march=native -g $(SPARSE) -I. $< -o $@ $(SPARSE_LIBS) $(LIBS)
+
+BENCH = $(patsubst bench/%.c,build/gcc/bench_%,$(wildcard bench/*.c)) $(if $(SPARSE),build/gcc/bench_rve_umfpack)
 bench: deps-build $(BENCH)
 	@for b in $(BENCH); do ./$$b || exit 1; done
 
@@ -155,6 +174,7 @@ lint: | build/gcc/.dir
 	@printf '#define JAMFE_IMPLEMENTATION\n#include "jamfe.h"\n' > build/gcc/lint.c
 	cppcheck --std=c99 --enable=warning,performance,portability --error-exitcode=1 --inline-suppr --quiet -I. build/gcc/lint.c
 	clang-tidy build/gcc/lint.c -header-filter='jamfe\.h' --checks='$(TIDY_CHECKS)' --warnings-as-errors='*' --quiet -- -std=c99 -I$(CURDIR)
+	clang-tidy build/gcc/lint.c -header-filter='jamfe\.h' --checks='$(TIDY_CHECKS)' --warnings-as-errors='*' --quiet -- -std=c99 -DJAMFE_UMFPACK -I$(CURDIR)
 
 # Three libFuzzer targets, FUZZ_SECONDS each: the restart reader, the .inp
 # deck reader of --mesh-file and the CLI option parser, each seeded with real

@@ -107,9 +107,13 @@ JAMFE_API double jamfe_inv3(const double A[9], double Ai[9]);
    [S3] Linear algebra (public so that tests and other codes can use it)
    ------------------------------------------------------------------------ */
 enum {
-    JAMFE_LINSOLVE_AUTO = 0,   /* dense for small systems, banded otherwise */
+    JAMFE_LINSOLVE_AUTO = 0,   /* sparse when compiled in (JAMFE_UMFPACK) and the system is not
+                                  tiny; else dense or banded, whichever needs fewer flops */
     JAMFE_LINSOLVE_DENSE = 1,  /* LAPACK dgesv on the full matrix */
-    JAMFE_LINSOLVE_BANDED = 2  /* LAPACK dgbtrf/dgbtrs, border by elimination */
+    JAMFE_LINSOLVE_BANDED = 2, /* LAPACK dgbtrf/dgbtrs, border by elimination */
+    JAMFE_LINSOLVE_SPARSE = 3  /* UMFPACK sparse LU of the whole system: only when the
+                                  implementation is compiled with -DJAMFE_UMFPACK (link
+                                  -lumfpack); otherwise jamfe_linsys_init refuses it */
 };
 
 /* A square system of n "band" unknowns plus nb "border" unknowns:
@@ -127,6 +131,14 @@ typedef struct jamfe_linsys {
     int *ipiv;         /* pivots, n+nb */
     double *work;      /* n x (nb+1) workspace */
     double flops;      /* floating-point operations of the last factorisation */
+    /* JAMFE_LINSOLVE_SPARSE: entries as triplets (duplicates summed), the
+       compressed columns, and UMFPACK's symbolic analysis, reused while the
+       pattern stays the same (fields present in every build, so that the
+       struct is the same with and without JAMFE_UMFPACK) */
+    int *ti, *tj, *Ap, *Ai, *pAp, *pAi, pnz;
+    double *tv, *Ax;
+    size_t nnz, cap;
+    void *symbolic;
 } jamfe_linsys;
 
 /* kl, ku: half-bandwidths of A in permuted numbering (ignored when dense).
@@ -438,7 +450,9 @@ typedef struct jamfe_solver_opts {
 typedef struct jamfe_solver_stats {
     int increments, iterations, cutbacks, max_iter_inc;
     int n_assembly, n_factor;          /* tangent assemblies, factorisations */
-    int n_eq, n_border, kl, ku, kind;  /* system size and band after ordering */
+    int n_eq, n_border, kl, ku, kind;  /* system size, band and JAMFE_LINSOLVE_* after ordering */
+    int kind_end, kl_end;              /* solver and half-band at the end (contact couplings widen
+                                          the band; AUTO may move to dense, or off the sparse path) */
     double t_assembly, t_factor_solve, t_total;  /* seconds */
     double flops;                      /* factorisation flops (sum) */
     double last_residual;              /* relative force residual at the end */
@@ -675,7 +689,18 @@ static void jamfe__mul3t(const double A[9], const double B[9], double C[9])
    costs nb+1 extra banded solves and keeps the band narrow.
    A pivot below 1e-13 times the largest diagonal entry is reported as
    singular: in floating point a rigid-body mode rarely gives an exact zero.
+   Contact couples nodes far apart in any ordering (the two sides of a gap
+   belong to one fibre, joined only through the periodic ties), and then the
+   band fills. The optional sparse backend (-DJAMFE_UMFPACK, SuiteSparse's
+   UMFPACK) factorises the whole system, border included, with a
+   fill-reducing ordering of its own (COLAMD/AMD), at a cost that depends
+   on the couplings and not on how far apart they are numbered. Its
+   symbolic analysis is kept while the pattern is unchanged; its memory
+   comes from SuiteSparse's allocator, not JAMFE_MALLOC.
    ======================================================================== */
+#ifdef JAMFE_UMFPACK
+#include <suitesparse/umfpack.h>
+#endif
 /* LAPACK prototypes, declared here so that no LAPACK header is needed. */
 extern void dgesv_(const int *n, const int *nrhs, double *a, const int *lda, int *ipiv,
                    double *b, const int *ldb, int *info);
@@ -697,6 +722,17 @@ JAMFE_API void jamfe_linsys_free(jamfe_linsys *ls)
     JAMFE_FREE(ls->D);
     JAMFE_FREE(ls->ipiv);
     JAMFE_FREE(ls->work);
+    JAMFE_FREE(ls->ti);
+    JAMFE_FREE(ls->tj);
+    JAMFE_FREE(ls->tv);
+    JAMFE_FREE(ls->Ap);
+    JAMFE_FREE(ls->Ai);
+    JAMFE_FREE(ls->Ax);
+    JAMFE_FREE(ls->pAp);
+    JAMFE_FREE(ls->pAi);
+#ifdef JAMFE_UMFPACK
+    if (ls->symbolic) umfpack_di_free_symbolic(&ls->symbolic);
+#endif
     memset(ls, 0, sizeof *ls);
 }
 
@@ -707,12 +743,29 @@ JAMFE_API jamfe_result jamfe_linsys_init(jamfe_linsys *ls, int n, int nb, int ki
     int i;
     memset(ls, 0, sizeof *ls);
     if (n < 0 || nb < 0 || nb > 9 || n + nb == 0) return JAMFE_ERR_ARG;
+#ifdef JAMFE_UMFPACK
+    if (kind != JAMFE_LINSOLVE_DENSE && kind != JAMFE_LINSOLVE_BANDED && kind != JAMFE_LINSOLVE_SPARSE)
+        return JAMFE_ERR_ARG;
+#else
     if (kind != JAMFE_LINSOLVE_DENSE && kind != JAMFE_LINSOLVE_BANDED) return JAMFE_ERR_ARG;
+#endif
     if (kind == JAMFE_LINSOLVE_BANDED && n == 0) kind = JAMFE_LINSOLVE_DENSE;
     ls->n = n;
     ls->nb = nb;
     ls->kind = kind;
     nt = (size_t)n + (size_t)nb;
+    if (kind == JAMFE_LINSOLVE_SPARSE) { /* triplets grow as entries are added */
+        ls->cap = 64 * nt;
+        ls->ti = (int *)jamfe__calloc(ls->cap, sizeof(int));
+        ls->tj = (int *)jamfe__calloc(ls->cap, sizeof(int));
+        ls->tv = (double *)jamfe__calloc(ls->cap, sizeof(double));
+        ls->Ap = (int *)jamfe__calloc(nt + 1, sizeof(int));
+        ls->work = (double *)jamfe__calloc(nt, sizeof(double));
+        ls->perm = (int *)jamfe__calloc((size_t)n, sizeof(int));
+        if (!ls->ti || !ls->tj || !ls->tv || !ls->Ap || !ls->work || !ls->perm) goto oom;
+        for (i = 0; i < n; i++) ls->perm[i] = perm ? perm[i] : i;
+        return JAMFE_OK;
+    }
     if (kind == JAMFE_LINSOLVE_BANDED) {
         if (kl < 0 || ku < 0) return JAMFE_ERR_ARG;
         if (kl > n - 1) kl = n - 1;
@@ -745,7 +798,9 @@ oom:
 JAMFE_API void jamfe_linsys_zero(jamfe_linsys *ls)
 {
     size_t nt = (size_t)ls->n + (size_t)ls->nb;
-    if (ls->kind == JAMFE_LINSOLVE_BANDED) {
+    if (ls->kind == JAMFE_LINSOLVE_SPARSE) {
+        ls->nnz = 0;
+    } else if (ls->kind == JAMFE_LINSOLVE_BANDED) {
         memset(ls->a, 0, sizeof(double) * (size_t)ls->ldab * (size_t)ls->n);
         memset(ls->B, 0, sizeof(double) * (size_t)ls->n * (size_t)ls->nb);
         memset(ls->C, 0, sizeof(double) * (size_t)ls->n * (size_t)ls->nb);
@@ -759,7 +814,25 @@ JAMFE_API jamfe_result jamfe_linsys_add(jamfe_linsys *ls, int i, int j, double v
 {
     int n = ls->n, nt = ls->n + ls->nb;
     if (i < 0 || j < 0 || i >= nt || j >= nt) return JAMFE_ERR_ARG;
-    if (ls->kind == JAMFE_LINSOLVE_DENSE) {
+    if (ls->kind == JAMFE_LINSOLVE_SPARSE) {
+        if (ls->nnz == ls->cap) {
+            size_t c = 2 * ls->cap;
+            int *a = (int *)JAMFE_REALLOC(ls->ti, c * sizeof(int)), *b;
+            double *v;
+            if (!a) return JAMFE_ERR_ALLOC;
+            ls->ti = a;
+            b = (int *)JAMFE_REALLOC(ls->tj, c * sizeof(int));
+            if (!b) return JAMFE_ERR_ALLOC;
+            ls->tj = b;
+            v = (double *)JAMFE_REALLOC(ls->tv, c * sizeof(double));
+            if (!v) return JAMFE_ERR_ALLOC;
+            ls->tv = v;
+            ls->cap = c;
+        }
+        ls->ti[ls->nnz] = i;
+        ls->tj[ls->nnz] = j;
+        ls->tv[ls->nnz++] = v;
+    } else if (ls->kind == JAMFE_LINSOLVE_DENSE) {
         int pi = i < n ? ls->perm[i] : i, pj = j < n ? ls->perm[j] : j;
         ls->a[(size_t)pj * (size_t)nt + (size_t)pi] += v;
     } else if (i < n && j < n) {
@@ -796,10 +869,66 @@ static int jamfe__tiny_pivot(const double *a, int n, size_t step, double scale)
     return 0;
 }
 
+#ifdef JAMFE_UMFPACK
+/* UMFPACK: compress the triplets (summing duplicates), analyse the pattern
+   when it differs from the last one, factorise, solve. */
+static jamfe_result jamfe__sparse_solve(jamfe_linsys *ls, double *x)
+{
+    int nt = ls->n + ls->nb, st, same;
+    double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+    void *numeric = NULL;
+    size_t nz = ls->nnz ? ls->nnz : 1;
+    JAMFE_FREE(ls->Ai);
+    JAMFE_FREE(ls->Ax);
+    ls->Ai = (int *)jamfe__calloc(nz, sizeof(int));
+    ls->Ax = (double *)jamfe__calloc(nz, sizeof(double));
+    if (!ls->Ai || !ls->Ax || ls->nnz > 0x7fffffff) return JAMFE_ERR_ALLOC;
+    umfpack_di_defaults(control);
+    control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC; /* FE tangents: structurally symmetric, AMD on A + A^T */
+    st = umfpack_di_triplet_to_col(nt, nt, (int)ls->nnz, ls->ti, ls->tj, ls->tv, ls->Ap, ls->Ai, ls->Ax, NULL);
+    if (st != UMFPACK_OK) return st == UMFPACK_ERROR_out_of_memory ? JAMFE_ERR_ALLOC : JAMFE_ERR_ARG;
+    same = ls->symbolic && ls->pnz == ls->Ap[nt] && !memcmp(ls->pAp, ls->Ap, sizeof(int) * ((size_t)nt + 1)) &&
+           !memcmp(ls->pAi, ls->Ai, sizeof(int) * (size_t)ls->Ap[nt]);
+    if (!same) {
+        if (ls->symbolic) umfpack_di_free_symbolic(&ls->symbolic);
+        ls->symbolic = NULL;
+        st = umfpack_di_symbolic(nt, nt, ls->Ap, ls->Ai, ls->Ax, &ls->symbolic, control, info);
+        if (st != UMFPACK_OK) return st == UMFPACK_ERROR_out_of_memory ? JAMFE_ERR_ALLOC : JAMFE_ERR_SINGULAR;
+        JAMFE_FREE(ls->pAp);
+        JAMFE_FREE(ls->pAi);
+        ls->pAp = (int *)jamfe__calloc((size_t)nt + 1, sizeof(int));
+        ls->pAi = (int *)jamfe__calloc((size_t)ls->Ap[nt], sizeof(int));
+        if (!ls->pAp || !ls->pAi) return JAMFE_ERR_ALLOC;
+        memcpy(ls->pAp, ls->Ap, sizeof(int) * ((size_t)nt + 1));
+        memcpy(ls->pAi, ls->Ai, sizeof(int) * (size_t)ls->Ap[nt]);
+        ls->pnz = ls->Ap[nt];
+    }
+    st = umfpack_di_numeric(ls->Ap, ls->Ai, ls->Ax, ls->symbolic, &numeric, control, info);
+    ls->flops = info[UMFPACK_FLOPS] > 0 ? info[UMFPACK_FLOPS] : 0;
+    /* singular, or a pivot ratio below the tolerance of the LAPACK paths */
+    if (st == UMFPACK_WARNING_singular_matrix || (st == UMFPACK_OK && !(info[UMFPACK_RCOND] > JAMFE__PIVOT_TOL))) {
+        umfpack_di_free_numeric(&numeric);
+        return JAMFE_ERR_SINGULAR;
+    }
+    if (st != UMFPACK_OK) {
+        umfpack_di_free_numeric(&numeric);
+        return st == UMFPACK_ERROR_out_of_memory ? JAMFE_ERR_ALLOC : JAMFE_ERR_SINGULAR;
+    }
+    st = umfpack_di_solve(UMFPACK_A, ls->Ap, ls->Ai, ls->Ax, ls->work, x, numeric, control, info);
+    umfpack_di_free_numeric(&numeric);
+    if (st != UMFPACK_OK) return JAMFE_ERR_SINGULAR;
+    memcpy(x, ls->work, sizeof(double) * (size_t)nt);
+    return JAMFE_OK;
+}
+#endif
+
 JAMFE_API jamfe_result jamfe_linsys_solve(jamfe_linsys *ls, double *x)
 {
     int n = ls->n, nb = ls->nb, nt = n + nb, info = 0, one = 1, i, j, k;
     double scale;
+#ifdef JAMFE_UMFPACK
+    if (ls->kind == JAMFE_LINSOLVE_SPARSE) return jamfe__sparse_solve(ls, x);
+#endif
     if (ls->kind == JAMFE_LINSOLVE_DENSE) {
         double *b = ls->work; /* right-hand side in matrix numbering */
         for (i = 0; i < nt; i++) b[i < n ? ls->perm[i] : i] = x[i];
@@ -2095,6 +2224,28 @@ static int jamfe__band(jamfe_model *m, const int *order, const int *ecount, int 
     return bw;
 }
 
+/* JAMFE_LINSOLVE_AUTO for neq band unknowns of half-bandwidth bw and nb
+   border unknowns: UMFPACK when compiled in and sparse_ok (beyond tiny
+   systems), else the LAPACK path of fewer flops (dense up to 4000 unknowns;
+   *lapack_flops receives its estimate if not NULL). */
+static int jamfe__auto_kind(int neq, int nb, int bw, int sparse_ok, double *lapack_flops)
+{
+    double nt = neq + nb, dense = 2.0 / 3.0 * nt * nt * nt;
+    double banded = 2.0 * neq * bw * (bw + 1.0) + 2.0 * neq * bw * 3.0 * (nb + 1.0);
+    int dense_wins = nt <= 64 || (dense < banded && nt <= 4000);
+    if (lapack_flops) *lapack_flops = dense_wins ? dense : banded;
+#ifdef JAMFE_UMFPACK
+    if (sparse_ok && nt > 64) return JAMFE_LINSOLVE_SPARSE;
+#endif
+    (void)sparse_ok;
+    return dense_wins ? JAMFE_LINSOLVE_DENSE : JAMFE_LINSOLVE_BANDED;
+}
+
+/* UMFPACK's frontal updates run about 10x below LAPACK's dense rate on
+   these systems (2 GF/s against 25 GF/s, one thread): AUTO leaves the
+   sparse path when its flops exceed a tenth of the LAPACK path's. */
+#define JAMFE__SPARSE_RATE 0.1
+
 /* Number the unknowns: independent nodes in RCM order of the element graph,
    their free components in turn; then the free components of H. The band
    half-width is measured on the element couplings in that numbering. */
@@ -2170,12 +2321,7 @@ static jamfe_result jamfe__number(jamfe_model *m, const jamfe_solver_opts *o)
     w->n_eq = neq;
     w->nb = nb;
     w->kl = w->ku = bw;
-    if (kind == JAMFE_LINSOLVE_AUTO) {
-        double nt = neq + nb, dense = 2.0 / 3.0 * nt * nt * nt;
-        double banded = 2.0 * neq * bw * (bw + 1.0) + 2.0 * neq * bw * 3.0 * (nb + 1.0);
-        kind = (nt <= 64 || (dense < banded && nt <= 4000)) ? JAMFE_LINSOLVE_DENSE
-                                                              : JAMFE_LINSOLVE_BANDED;
-    }
+    if (kind == JAMFE_LINSOLVE_AUTO) kind = jamfe__auto_kind(neq, nb, bw, 1, NULL);
     w->req_kind = o->linsolver;
     w->kind = kind;
     JAMFE_FREE(w->R);
@@ -2361,11 +2507,15 @@ static jamfe_result jamfe__assemble(jamfe_model *m, const jamfe_state *s, int wa
             if (r != JAMFE_OK && need < 0) return r;
         }
         if (need < 0) break;
-        /* widen the band for the contact couplings and assemble again */
+        /* widen the band for the contact couplings and assemble again (AUTO:
+           dense instead, once the band is wide enough for that to be cheaper) */
         jamfe_linsys_free(&w->ls);
-        r = jamfe_linsys_init(&w->ls, w->n_eq, w->nb, w->kind, need + need / 8 + 3, need + need / 8 + 3, NULL);
+        need += need / 8 + 3; /* margin: the couplings move as the bodies slide */
+        if (need > w->n_eq - 1) need = w->n_eq - 1;
+        if (w->req_kind == JAMFE_LINSOLVE_AUTO) w->kind = jamfe__auto_kind(w->n_eq, w->nb, need, 0, NULL);
+        r = jamfe_linsys_init(&w->ls, w->n_eq, w->nb, w->kind, need, need, NULL);
         if (r != JAMFE_OK) return r;
-        w->kl = w->ku = w->ls.kl;
+        w->kl = w->ku = need;
     }
     /* residual = internal - external on the free unknowns */
     for (i = 0; i < 3 * nn; i++)
@@ -2599,6 +2749,17 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             st->flops += w->ls.flops;
             st->n_factor++;
         }
+        if (res == JAMFE_OK && w->req_kind == JAMFE_LINSOLVE_AUTO && w->kind == JAMFE_LINSOLVE_SPARSE) {
+            /* sparse slower than LAPACK for this pattern (3D cells with wide
+               separators): LAPACK until the next numbering */
+            double lf;
+            int k2 = jamfe__auto_kind(w->n_eq, w->nb, w->kl, 0, &lf);
+            if (w->ls.flops > JAMFE__SPARSE_RATE * lf) {
+                jamfe_linsys_free(&w->ls);
+                w->kind = k2;
+                res = jamfe_linsys_init(&w->ls, w->n_eq, w->nb, k2, w->kl, w->ku, NULL);
+            }
+        }
         if (res != JAMFE_OK) {
             snprintf(why, wl, "linear solve at iteration %d: %s%s", it, jamfe_result_string(res),
                      res == JAMFE_ERR_SINGULAR ? " (an unconstrained rigid-body mode?)" : "");
@@ -2639,8 +2800,8 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     }
     st->n_eq = w->n_eq;
     st->n_border = w->nb;
-    st->kl = w->ls.kl;
-    st->ku = w->ls.ku;
+    st->kl = w->kl; /* the ordering's band (also when the solver is dense or sparse) */
+    st->ku = w->ku;
     st->kind = w->kind;
     fb = (double *)jamfe__calloc(n3, sizeof(double));
     if (!fb) return jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
@@ -2717,6 +2878,8 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     }
     JAMFE_FREE(fb);
     st->t_total += jamfe__now(&o) - t0;
+    st->kind_end = w->kind; /* contact may have widened the band or AUTO changed the solver */
+    st->kl_end = w->kl;
     return r;
 }
 

@@ -26,6 +26,8 @@ static double wall(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+static const char *const kind_name[4] = {"auto", "dense", "banded", "sparse"};
+
 static void row(int geometry, double R, int mesh, const char *name, int mode)
 {
     jamfe_material mat = {2e9, 0.42};
@@ -70,8 +72,9 @@ static void row(int geometry, double R, int mesh, const char *name, int mode)
     } else
         td = 0;
     getrusage(RUSAGE_SELF, &ru);
-    printf("%-14s %4d %7d %6d %6d %6d | %5.2f %4d %4d | %4d %5.1f %3d %7.2f %7.2f %7.2f %7.2f | %7.1f %s\n", name, mesh,
-           m.mesh.n_hex, sd.n_eq ? sd.n_eq : sc.n_eq, kl0, sd.kl, tc, sc.increments, sc.iterations, sd.increments,
+    printf("%-14s %4d %7d %6d %6d %6d %-6s | %5.2f %4d %4d | %4d %5.1f %3d %7.2f %7.2f %7.2f %7.2f | %7.1f %s\n", name,
+           mesh, m.mesh.n_hex, sd.n_eq ? sd.n_eq : sc.n_eq, kl0, sd.kl_end, kind_name[sd.kind_end], tc, sc.increments,
+           sc.iterations, sd.increments,
            sd.increments ? (double)sd.iterations / sd.increments : 0.0, sd.max_iter_inc, td, sd.t_assembly,
            sd.t_factor_solve, td - sd.t_assembly - sd.t_factor_solve, ru.ru_maxrss / 1024.0,
            r == JAMFE_OK ? "" : m.msg);
@@ -84,10 +87,15 @@ static void row(int geometry, double R, int mesh, const char *name, int mode)
 int main(int argc, char **argv)
 {
     int meshes[2] = {4, argc > 1 ? atoi(argv[1]) : 0}, i;
-    printf("RVEs: Step C, then 4 points to F^d - 1 = 0.002 (OPENBLAS_NUM_THREADS=%s)\n",
-           getenv("OPENBLAS_NUM_THREADS") ? getenv("OPENBLAS_NUM_THREADS") : "unset");
-    printf("%-14s %4s %7s %6s %6s %6s | %5s %4s %4s | %4s %5s %3s %7s %7s %7s %7s | %7s\n", "RVE", "mesh", "hex", "n_eq",
-           "kl", "kl_D", "C s", "inc", "it", "inc", "it/in", "max", "D s", "asm s", "fac s", "rest s", "MB");
+#ifdef JAMFE_UMFPACK
+    const char *backend = "UMFPACK compiled in (AUTO may choose sparse)";
+#else
+    const char *backend = "LAPACK only";
+#endif
+    printf("RVEs: Step C, then 4 points to F^d - 1 = 0.002 (OPENBLAS_NUM_THREADS=%s; %s)\n",
+           getenv("OPENBLAS_NUM_THREADS") ? getenv("OPENBLAS_NUM_THREADS") : "unset", backend);
+    printf("%-14s %4s %7s %6s %6s %6s %-6s | %5s %4s %4s | %4s %5s %3s %7s %7s %7s %7s | %7s\n", "RVE", "mesh", "hex",
+           "n_eq", "kl", "kl_D", "solver", "C s", "inc", "it", "inc", "it/in", "max", "D s", "asm s", "fac s", "rest s", "MB");
     for (i = 0; i < 2; i++) {
         if (meshes[i] < 1) continue;
         row(JAMFE_RVE_LAYERS, 0, meshes[i], "layers xy", 1);

@@ -147,4 +147,48 @@ void test_linalg(void)
         th_eq_int("singular banded matrix reported", jamfe_linsys_solve(&band, x), JAMFE_ERR_SINGULAR);
     }
     jamfe_linsys_free(&band);
+#ifdef JAMFE_UMFPACK
+    {   /* the sparse backend: the same bordered system as dense LU, twice (the
+           second reuses the symbolic analysis), then a singular matrix */
+        jamfe_linsys sp;
+        double rhs[NV + NB], x1[NV + NB], x2[NV + NB];
+        int i, rep;
+        for (i = 0; i < NV + NB; i++) rhs[i] = th_rand(&seed);
+        jamfe_linsys_init(&dense, NV, NB, JAMFE_LINSOLVE_DENSE, 0, 0, NULL);
+        fill(&dense, &p, NB);
+        memcpy(x1, rhs, sizeof rhs);
+        jamfe_linsys_solve(&dense, x1);
+        jamfe_linsys_free(&dense);
+        th_eq_int("sparse init", jamfe_linsys_init(&sp, NV, NB, JAMFE_LINSOLVE_SPARSE, 0, 0, NULL), JAMFE_OK);
+        for (rep = 0; rep < 2; rep++) {
+            jamfe_linsys_zero(&sp);
+            fill(&sp, &p, NB);
+            memcpy(x2, rhs, sizeof rhs);
+            th_eq_int(rep ? "sparse solve (symbolic analysis reused)" : "sparse solve", jamfe_linsys_solve(&sp, x2),
+                      JAMFE_OK);
+            th_le("sparse (UMFPACK) + 9-wide border equals dense LU (max rel. diff)", max_rel_diff(x2, x1, NV + NB),
+                  1e-12);
+        }
+        th_check(sp.symbolic != NULL && sp.flops > 0, "sparse: UMFPACK's analysis kept, flops counted", "%g flops",
+                 sp.flops);
+        jamfe_linsys_free(&sp);
+        jamfe_linsys_init(&sp, 10, 0, JAMFE_LINSOLVE_SPARSE, 0, 0, NULL);
+        {
+            double x[10] = {0};
+            /* rows 8 and 9 equal to 1e-15: a rigid mode in floating point (UMFPACK scales
+               rows, so a merely small row would not do) */
+            for (i = 0; i < 8; i++) jamfe_linsys_add(&sp, i, i, 1.0);
+            jamfe_linsys_add(&sp, 8, 8, 1.0);
+            jamfe_linsys_add(&sp, 8, 9, 1.0);
+            jamfe_linsys_add(&sp, 9, 8, 1.0);
+            jamfe_linsys_add(&sp, 9, 9, 1.0 + 1e-15);
+            th_eq_int("nearly singular sparse matrix reported (pivot ratio 1e-15)", jamfe_linsys_solve(&sp, x),
+                      JAMFE_ERR_SINGULAR);
+        }
+        jamfe_linsys_free(&sp);
+    }
+#else
+    th_eq_int("sparse solver refused when not compiled in (-DJAMFE_UMFPACK)",
+              jamfe_linsys_init(&band, 10, 0, JAMFE_LINSOLVE_SPARSE, 0, 0, NULL), JAMFE_ERR_ARG);
+#endif
 }
