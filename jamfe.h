@@ -1176,7 +1176,7 @@ JAMFE_API jamfe_result jamfe_mesh_add(jamfe_mesh *m, int nn, const double *X, in
         if (hex[i] < 0 || hex[i] >= nn) return JAMFE_ERR_ARG;
     for (i = 0; body && i < ne; i++)
         if (body[i] < 0) return JAMFE_ERR_ARG;
-    if ((double)n0 + nn > 0x7fffffff / 3 || (double)e0 + ne > 0x7fffffff / 8) return JAMFE_ERR_ARG;
+    if ((double)n0 + nn > 2147483647.0 / 3 || (double)e0 + ne > 2147483647.0 / 8) return JAMFE_ERR_ARG; /* int indices */
     if ((r = jamfe__mesh_reserve(m, n0 + nn, e0 + ne)) != JAMFE_OK) return r;
     memcpy(m->X + 3 * (size_t)n0, X, sizeof(double) * 3 * (size_t)nn);
     for (i = 0; i < 8 * ne; i++) m->hex[8 * (size_t)e0 + i] = n0 + hex[i];
@@ -1872,6 +1872,7 @@ JAMFE_API jamfe_result jamfe_hex8(const jamfe_material *mat, int formulation,
 typedef struct jamfe__work {
     int n_eq, nb, kind, kl, ku, dirty;
     int req_kind;     /* the solver kind the numbering was made for */
+    double sparse_flops; /* AUTO: flops of the last sparse factorisation (0: none yet) */
     int *eq;          /* [3*n_nodes] equation of a free independent component, else -1 */
     int heq[9];       /* border index of a free component of H, else -1 */
     jamfe_linsys ls;
@@ -2324,6 +2325,7 @@ static jamfe_result jamfe__number(jamfe_model *m, const jamfe_solver_opts *o)
     if (kind == JAMFE_LINSOLVE_AUTO) kind = jamfe__auto_kind(neq, nb, bw, 1, NULL);
     w->req_kind = o->linsolver;
     w->kind = kind;
+    w->sparse_flops = 0;
     JAMFE_FREE(w->R);
     JAMFE_FREE(w->dx);
     jamfe_linsys_free(&w->ls);
@@ -2512,7 +2514,14 @@ static jamfe_result jamfe__assemble(jamfe_model *m, const jamfe_state *s, int wa
         jamfe_linsys_free(&w->ls);
         need += need / 8 + 3; /* margin: the couplings move as the bodies slide */
         if (need > w->n_eq - 1) need = w->n_eq - 1;
-        if (w->req_kind == JAMFE_LINSOLVE_AUTO) w->kind = jamfe__auto_kind(w->n_eq, w->nb, need, 0, NULL);
+        if (w->req_kind == JAMFE_LINSOLVE_AUTO) {
+            double lf;
+            w->kind = jamfe__auto_kind(w->n_eq, w->nb, need, 0, &lf);
+#ifdef JAMFE_UMFPACK
+            /* left the sparse path on a narrow band that contact has now widened */
+            if (w->sparse_flops > 0 && w->sparse_flops < JAMFE__SPARSE_RATE * lf) w->kind = JAMFE_LINSOLVE_SPARSE;
+#endif
+        }
         r = jamfe_linsys_init(&w->ls, w->n_eq, w->nb, w->kind, need, need, NULL);
         if (r != JAMFE_OK) return r;
         w->kl = w->ku = need;
@@ -2754,6 +2763,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
                separators): LAPACK until the next numbering */
             double lf;
             int k2 = jamfe__auto_kind(w->n_eq, w->nb, w->kl, 0, &lf);
+            w->sparse_flops = w->ls.flops;
             if (w->ls.flops > JAMFE__SPARSE_RATE * lf) {
                 jamfe_linsys_free(&w->ls);
                 w->kind = k2;
