@@ -594,6 +594,23 @@ static int jamfe_inp__cmp2(const void *a, const void *b)
     return x[0] != y[0] ? (x[0] < y[0] ? -1 : 1) : (x[1] < y[1] ? -1 : x[1] > y[1]);
 }
 
+/* The (number, index) pairs of ids[0..n) sorted by number; -1 with "<what>
+   N defined again (first at line M)" if a number repeats. */
+static int jamfe_inp__map(jamfe_inp__rd *r, const int *ids, const int *lines, int n, int *pairs, const char *what)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        pairs[2 * i] = ids[i];
+        pairs[2 * i + 1] = i;
+    }
+    qsort(pairs, (size_t)n, 2 * sizeof(int), jamfe_inp__cmp2);
+    for (i = 1; i < n; i++) /* equal numbers sort by index: the earlier is the first definition */
+        if (pairs[2 * i] == pairs[2 * i - 2])
+            return jamfe_inp__err(r, lines[pairs[2 * i + 1]], "%s %d defined again (first at line %d)", what, pairs[2 * i],
+                                  lines[pairs[2 * i - 1]]);
+    return 0;
+}
+
 /* Index of number id in the sorted (number, index) pairs, or -1. */
 static int jamfe_inp__find(const int *pairs, int n, int id)
 {
@@ -879,32 +896,12 @@ static int jamfe_inp_read(const char *text, size_t n, const char *file, jamfe_me
         jamfe_inp__err(&r, r.line, "out of memory");
         goto done;
     }
-    for (i = 0; i < r.nn; i++) {
-        np[2 * i] = r.nid[i];
-        np[2 * i + 1] = i;
-    }
-    qsort(np, (size_t)r.nn, 2 * sizeof(int), jamfe_inp__cmp2);
-    for (i = 1; i < r.nn; i++)
-        if (np[2 * i] == np[2 * i - 2]) {
-            jamfe_inp__err(&r, r.nline[np[2 * i + 1]], "node %d defined again (first at line %d)", np[2 * i],
-                           r.nline[np[2 * i - 1]]);
-            goto done;
-        }
+    if (jamfe_inp__map(&r, r.nid, r.nline, r.nn, np, "node")) goto done;
     if (r.ne == 0) {
         jamfe_inp__err(&r, r.line, "no *ELEMENT of the C3D8 family in the deck");
         goto done;
     }
-    for (i = 0; i < r.ne; i++) {
-        ep[2 * i] = r.eid[i];
-        ep[2 * i + 1] = i;
-    }
-    qsort(ep, (size_t)r.ne, 2 * sizeof(int), jamfe_inp__cmp2);
-    for (i = 1; i < r.ne; i++)
-        if (ep[2 * i] == ep[2 * i - 2]) {
-            jamfe_inp__err(&r, r.eline[ep[2 * i + 1]], "element %d defined again (first at line %d)", ep[2 * i],
-                           r.eline[ep[2 * i - 1]]);
-            goto done;
-        }
+    if (jamfe_inp__map(&r, r.eid, r.eline, r.ne, ep, "element")) goto done;
     /* nodes used by elements, in the deck's order (unused ones, such as
        virtual nodes of *EQUATIONs, are dropped) */
     for (i = 0; i < r.nn; i++) used[i] = -1;

@@ -42,6 +42,8 @@ void test_inp(void)
     } bad[] = {
         {"*NODE\n1, 0, 0, 0\n*ELEMENT, TYPE=C3D8\n1, 1, 2, 3, 4, 5, 6, 7, 8\n", "t.inp:4: element 1: node 2 is not defined"},
         {"*NODE\n1, 0, 0\n1, 1, 0, 0\n", "t.inp:3: node 1 defined again (first at line 2)"},
+        {"*ELEMENT, TYPE=C3D8\n7, 1, 2, 3, 4, 5, 6, 7, 8\n7, 1, 2, 3, 4, 5, 6, 7, 8\n*NODE\n1,0,0,0\n",
+         "t.inp:3: element 7 defined again (first at line 2)"},
         {"*NODE\n1, 0, abc, 0\n", "t.inp:2: node 1: coordinate 'abc'"},
         {"*NODE\n1, 0, 0, nan\n", "t.inp:2: node 1: coordinate 'nan' is not a finite number"},
         {"*NODE\n1, 0, 0, 0, 0\n", "t.inp:2: a node line"},
