@@ -885,6 +885,12 @@ static jamfe_result jamfe__sparse_solve(jamfe_linsys *ls, double *x)
     if (!ls->Ai || !ls->Ax || ls->nnz > 0x7fffffff) return JAMFE_ERR_ALLOC;
     umfpack_di_defaults(control);
     control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC; /* FE tangents: structurally symmetric, AMD on A + A^T */
+    /* partial pivoting, as dgesv: the default thresholds (0.001 on the
+       diagonal) lose digits on the penalty contact systems, and Newton then
+       stalls at |R|/f_ref ~ 1e-8 (staggered R = t in zx: 189 increments
+       instead of 23) */
+    control[UMFPACK_SYM_PIVOT_TOLERANCE] = 1.0;
+    control[UMFPACK_PIVOT_TOLERANCE] = 1.0;
     st = umfpack_di_triplet_to_col(nt, nt, (int)ls->nnz, ls->ti, ls->tj, ls->tv, ls->Ap, ls->Ai, ls->Ax, NULL);
     if (st != UMFPACK_OK) return st == UMFPACK_ERROR_out_of_memory ? JAMFE_ERR_ALLOC : JAMFE_ERR_ARG;
     same = ls->symbolic && ls->pnz == ls->Ap[nt] && !memcmp(ls->pAp, ls->Ap, sizeof(int) * ((size_t)nt + 1)) &&
