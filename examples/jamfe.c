@@ -24,7 +24,7 @@
 typedef struct options {
     const char *geometry, *cell, *friction, *out, *restart, *export_inp, *mesh_file;
     double R, E, nu, p, mu, delta, slip_tol, strain, t;
-    int mesh, points, quiet, n_modes, modes[9];
+    int mesh, points, quiet, n_modes, modes[9], threads;
     double lattice[9], gap[3]; /* --mesh-file: lattice vectors (columns), gaps to close */
     double fibre[8][3];        /* --mesh-file: centre lines of prismatic fibres along z */
     int n_lattice, set_gap, set_rve, n_fibre; /* counts given; 1 if --R, --delta or --mesh was given */
@@ -74,6 +74,9 @@ static const char *usage =
     "                   for F^h: gap closure, dead load -p I, the first --mode to\n"
     "                   --strain in --points increments; C3D8, or $JAMFE_INP_ELEMENT)\n"
     "                   and exit without Step D (crosscheck/README.md)\n"
+    "  --threads n      BLAS threads (OpenBLAS), integer >= 1 (default 1: the CSV is\n"
+    "                   then bit-identical whatever OPENBLAS_NUM_THREADS says; more\n"
+    "                   threads change the last digits and rarely pay on these sizes)\n"
     "  --quiet          no progress on standard error\n"
     "  --help, --version\n"
     "\n"
@@ -82,6 +85,25 @@ static const char *usage =
     "the end of Step C); increments and Newton iterations are those spent since the\n"
     "previous row. Exit status: 0 done, 2 bad input, 3 no convergence (rows kept),\n"
     "1 other errors.\n";
+
+/* OpenBLAS's thread count, set from --threads whatever OPENBLAS_NUM_THREADS
+   says, so that output does not depend on the environment (a threaded
+   dgemm sums in another order). A weak reference: with another BLAS the
+   symbol is absent and its own setting applies. Returns 1 if set. */
+#if defined(__GNUC__) && defined(__ELF__)
+extern void openblas_set_num_threads(int n) __attribute__((weak));
+#endif
+static int blas_threads(int n)
+{
+#if defined(__GNUC__) && defined(__ELF__)
+    if (openblas_set_num_threads) {
+        openblas_set_num_threads(n);
+        return 1;
+    }
+#endif
+    (void)n;
+    return 0;
+}
 
 static int bad(const char *opt, const char *val, const char *why)
 {
@@ -161,6 +183,7 @@ static int parse(int argc, char **argv, options *o)
     o->mesh = 4;
     o->points = 20;
     o->quiet = 0;
+    o->threads = 1;
     o->n_modes = 0;
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -267,6 +290,8 @@ static int parse(int argc, char **argv, options *o)
             if ((rc = integer(a, v, 1, 1000, &o->mesh))) return rc;
         } else if (!strcmp(a, "--points")) {
             if ((rc = integer(a, v, 1, 1000000, &o->points))) return rc;
+        } else if (!strcmp(a, "--threads")) {
+            if ((rc = integer(a, v, 1, 256, &o->threads))) return rc;
         } else {
             fprintf(stderr, "jamfe: unknown option '%s' (see jamfe --help)\n", a);
             return EXIT_BAD_INPUT;
@@ -327,7 +352,8 @@ static void metadata(FILE *f, const options *o, const jamfe_model *m, const jamf
     fprintf(f, "# jamfe %s\n# command:", JAMFE_VERSION_STRING);
     for (i = 0; i < argc; i++) fprintf(f, " %s", argv[i]);
     /* threaded BLAS sums in another order: bit-identical reruns need the same count */
-    fprintf(f, "\n# OPENBLAS_NUM_THREADS %s", getenv("OPENBLAS_NUM_THREADS") ? getenv("OPENBLAS_NUM_THREADS") : "unset");
+    fprintf(f, "\n# BLAS threads %d (%s)", o->threads,
+            blas_threads(o->threads) ? "set with openblas_set_num_threads" : "not OpenBLAS: the BLAS's own setting");
     if (o->mesh_file) { /* lengths in the deck's unit */
         fprintf(f, "\n# mesh-file %s bodies %d\n# lattice (columns)", o->mesh_file, m->mesh.n_bodies);
         for (i = 0; i < 9; i++) num(f, " ", o->lattice[i]);
@@ -498,6 +524,7 @@ int main(int argc, char **argv)
     if (rc) return rc == PARSE_DONE ? 0 : rc;
     k.o = &o;
     k.t0 = now();
+    blas_threads(o.threads);
     r = build(&o, &m, &anchor);
     if (r != JAMFE_OK) {
         fprintf(stderr, "jamfe: building the model: %s\n", m.msg);

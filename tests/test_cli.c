@@ -178,6 +178,7 @@ void test_cli(void)
         {"--geometry block --delta 0", "--delta"},
         {"--geometry block --mesh 0", "--mesh"},
         {"--geometry block --mesh 2.5", "--mesh"},
+        {"--geometry block --threads 0", "--threads"},
         {"--geometry block --points abc", "--points"},
         {"--geometry block --strain -1", "--strain"},
         {"--geometry block --slip-tol 2", "--slip-tol"},
@@ -253,6 +254,17 @@ void test_cli(void)
         rc2 = run(args, again, sizeof again);
         th_check(rc == 0 && rc2 == 0 && strlen(out) > 200 && !strcmp(out, again),
                  "cli: a repeated run gives bit-identical CSV and metadata", "exit %d/%d, %zu bytes", rc, rc2, strlen(out));
+        { /* and whatever OPENBLAS_NUM_THREADS says (the CLI sets its own count, --threads) */
+            const char *was = getenv("OPENBLAS_NUM_THREADS");
+            char keep[32];
+            snprintf(keep, sizeof keep, "%s", was ? was : "");
+            setenv("OPENBLAS_NUM_THREADS", "2", 1);
+            rc2 = run(args, again, sizeof again);
+            if (was) setenv("OPENBLAS_NUM_THREADS", keep, 1);
+            else unsetenv("OPENBLAS_NUM_THREADS");
+            th_check(rc2 == 0 && !strcmp(out, again) && strstr(out, "# BLAS threads 1"),
+                     "cli: the same bytes with OPENBLAS_NUM_THREADS=2 in the environment", "exit %d", rc2);
+        }
     }
     mesh_file(out, sizeof out);
     {   /* --restart: Step D from the saved Step C state gives the same rows */

@@ -33,7 +33,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (rc != 0 && rc != PARSE_DONE && rc != EXIT_BAD_INPUT) abort();
     if (rc == 0) { /* accepted: every value in its range */
         if (!(o.E > 0) || !(o.nu > -1 && o.nu < 0.5) || o.p < 0 || o.mu < 0 || o.R < 0 || o.R > 1 ||
-            !(o.delta > 0 && o.delta < 1) || o.mesh < 1 || o.points < 1 || o.n_modes < 1 || o.n_modes > 9 ||
+            !(o.delta > 0 && o.delta < 1) || o.mesh < 1 || o.points < 1 || o.threads < 1 || o.n_modes < 1 || o.n_modes > 9 ||
             !(o.strain > -1) || o.strain == 0 || !o.geometry || (o.mesh_file && !o.n_lattice) || o.n_fibre > 8)
             abort();
         for (i = 0; i < o.n_modes; i++)
