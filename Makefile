@@ -154,8 +154,10 @@ bench: deps-build $(BENCH)
 
 # The paper's figures (figures/README.md is the gallery); `make -j2 figures`
 # runs independent geometries in parallel.
+# FIGS=fig2ab (or fig2c fig2d fig4 fig6): only those panels (fig2ab: about
+# a minute, the quickest first plot).
 figures: deps-figures build/jamfe
-	$(MAKE) -C figures JAMFE=$(CURDIR)/build/jamfe
+	$(MAKE) -C figures $(FIGS) JAMFE=$(CURDIR)/build/jamfe
 
 # ---------------------------------------------------------------- interop, checks
 crosscheck: deps-build
