@@ -510,6 +510,7 @@ typedef struct jamfe_point {
     double ds[9];      /* s - s^C, row-major */
     double F[9];       /* macroscopic F */
     int increments, iterations; /* spent since the previous point */
+    int cutbacks;               /* increments cut back (failed and retried smaller) since then */
 } jamfe_point;
 /* Return non-zero to stop the run (e.g. an output error). */
 typedef int (*jamfe_point_fn)(void *user, const jamfe_point *pt);
@@ -3357,6 +3358,7 @@ JAMFE_API jamfe_result jamfe_run_mode(jamfe_model *m, const jamfe_state *C, int 
         pt.Fd = work->lambda * strain;
         pt.increments = st.increments;
         pt.iterations = st.iterations;
+        pt.cutbacks = st.cutbacks;
         if (fn && fn(user, &pt)) return jamfe__fail(m, JAMFE_ERR_IO, "mode %s: stopped by the caller", jamfe_mode_name(mode));
     }
     return JAMFE_OK;

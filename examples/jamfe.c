@@ -406,8 +406,8 @@ static int row(void *user, const jamfe_point *pt)
     fprintf(k->csv, ",%d,%d\n", pt->increments, pt->iterations);
     if (fflush(k->csv) != 0) return 1;
     if (!k->o->quiet)
-        fprintf(stderr, "  %s  F^d - 1 = %-12.6g %3d increments %4d iterations  %7.2f s\n", jamfe_mode_name(pt->mode),
-                pt->Fd, pt->increments, pt->iterations, now() - k->t0);
+        fprintf(stderr, "  %s  F^d - 1 = %-12.6g %3d increments %4d iterations %3d cutbacks  %7.2f s\n",
+                jamfe_mode_name(pt->mode), pt->Fd, pt->increments, pt->iterations, pt->cutbacks, now() - k->t0);
     return 0;
 }
 
