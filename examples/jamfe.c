@@ -453,7 +453,14 @@ static jamfe_result build_from_deck(const options *o, const jamfe_material *mat,
     }
     r = jamfe_model_init(m, &me, mat, JAMFE_ELEMENT_HYBRID);
     if (r == JAMFE_OK) r = jamfe_periodic(m, o->lattice, 0);
-    if (r == JAMFE_ERR_MESH) r = JAMFE_ERR_ARG; /* not periodic with this lattice: the input's fault */
+    if (r == JAMFE_ERR_MESH) { /* not periodic with this lattice: the input's fault */
+        int node;
+        const char *at = strstr(m->msg, "node ");
+        size_t l = strlen(m->msg);
+        if (at && sscanf(at, "node %d", &node) == 1 && node >= 0 && node < im.n_nodes)
+            snprintf(m->msg + l, sizeof m->msg - l, " [node %d is the deck's node %d]", node, im.node_id[node]);
+        r = JAMFE_ERR_ARG;
+    }
     if (r != JAMFE_OK) goto done;
     jamfe_inp_surfaces(m, &im, &unused);
     if (!o->quiet) {

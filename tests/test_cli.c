@@ -158,6 +158,18 @@ static void mesh_file(char *out, size_t len)
     rc = run(a1, out, len);
     th_check(rc == 2 && strstr(out, "cli_layers.inp:4: element 1: node 2 is not defined"),
              "cli --mesh-file with a bad deck: exit 2, file and line named", "exit %d: %.160s", rc, out);
+    f = fopen(deck, "w"); /* two unit cubes along x, one node of the +x face moved: not periodic */
+    if (f) {
+        fputs("*NODE\n101,0,0,0\n102,1,0,0\n103,2,0,0\n104,0,1,0\n105,1,1,0\n106,2,0.97,0\n107,0,0,1\n108,1,0,1\n"
+              "109,2,0,1\n110,0,1,1\n111,1,1,1\n112,2,1,1\n*ELEMENT, TYPE=C3D8\n1, 101,102,105,104,107,108,111,110\n"
+              "2, 102,103,106,105,108,109,112,111\n", f);
+        fclose(f);
+    }
+    snprintf(a1, sizeof a1, "--mesh-file %s --lattice 2,1,1 --quiet", deck);
+    rc = run(a1, out, len);
+    th_check(rc == 2 && strstr(out, "not periodic") && strstr(out, "deck's node 106"),
+             "cli --mesh-file, a node without a periodic partner: exit 2, its deck number named", "exit %d: %.200s", rc,
+             out);
     remove(deck);
 }
 
