@@ -1005,9 +1005,14 @@ static int jamfe_inp_read(const char *text, size_t n, const char *file, jamfe_me
 
     /* surfaces: element index and face */
     {
-        int total = 0, q, w = 0;
-        for (i = 0; i < r.nsf; i++) total += r.sfref[i] >= 0 ? 1 : r.set[-1 - r.sfref[i]].n;
-        im->surf = (int *)malloc(sizeof(int) * 2 * (size_t)(total + 1));
+        size_t total = 0;
+        int q, w = 0;
+        for (i = 0; i < r.nsf; i++) total += r.sfref[i] >= 0 ? 1 : (size_t)r.set[-1 - r.sfref[i]].n;
+        if (total > 0x3fffffff) { /* a set named again and again: more faces than an int counts */
+            jamfe_inp__err(&r, r.line, "*SURFACE names %.3g faces", (double)total);
+            goto done;
+        }
+        im->surf = (int *)malloc(sizeof(int) * 2 * (total + 1));
         if (!im->surf) {
             jamfe_inp__err(&r, r.line, "out of memory");
             goto done;
