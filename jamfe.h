@@ -762,10 +762,8 @@ JAMFE_API jamfe_result jamfe_linsys_init(jamfe_linsys *ls, int n, int nb, int ki
         ls->tv = (double *)jamfe__calloc(ls->cap, sizeof(double));
         ls->Ap = (int *)jamfe__calloc(nt + 1, sizeof(int));
         ls->work = (double *)jamfe__calloc(nt, sizeof(double));
-        ls->perm = (int *)jamfe__calloc((size_t)n, sizeof(int));
-        if (!ls->ti || !ls->tj || !ls->tv || !ls->Ap || !ls->work || !ls->perm) goto oom;
-        for (i = 0; i < n; i++) ls->perm[i] = perm ? perm[i] : i;
-        return JAMFE_OK;
+        if (!ls->ti || !ls->tj || !ls->tv || !ls->Ap || !ls->work) goto oom;
+        return JAMFE_OK; /* no permutation: UMFPACK orders the unknowns itself */
     }
     if (kind == JAMFE_LINSOLVE_BANDED) {
         if (kl < 0 || ku < 0) return JAMFE_ERR_ARG;
@@ -829,6 +827,10 @@ JAMFE_API jamfe_result jamfe_linsys_add(jamfe_linsys *ls, int i, int j, double v
             if (!v) return JAMFE_ERR_ALLOC;
             ls->tv = v;
             ls->cap = c;
+            JAMFE_FREE(ls->Ai); /* the compressed columns follow the capacity at the next solve */
+            JAMFE_FREE(ls->Ax);
+            ls->Ai = NULL;
+            ls->Ax = NULL;
         }
         ls->ti[ls->nnz] = i;
         ls->tj[ls->nnz] = j;
@@ -878,11 +880,10 @@ static jamfe_result jamfe__sparse_solve(jamfe_linsys *ls, double *x)
     int nt = ls->n + ls->nb, st, same;
     double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
     void *numeric = NULL;
-    size_t nz = ls->nnz ? ls->nnz : 1;
-    JAMFE_FREE(ls->Ai);
-    JAMFE_FREE(ls->Ax);
-    ls->Ai = (int *)jamfe__calloc(nz, sizeof(int));
-    ls->Ax = (double *)jamfe__calloc(nz, sizeof(double));
+    if (!ls->Ai) { /* sized with the triplets' capacity: allocated again only when they grow */
+        ls->Ai = (int *)JAMFE_MALLOC(ls->cap * sizeof(int));
+        ls->Ax = (double *)JAMFE_MALLOC(ls->cap * sizeof(double));
+    }
     if (!ls->Ai || !ls->Ax || ls->nnz > 0x7fffffff) return JAMFE_ERR_ALLOC;
     umfpack_di_defaults(control);
     control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC; /* FE tangents: structurally symmetric, AMD on A + A^T */
@@ -2232,27 +2233,28 @@ static int jamfe__band(jamfe_model *m, const int *order, const int *ecount, int 
     return bw;
 }
 
-/* JAMFE_LINSOLVE_AUTO for neq band unknowns of half-bandwidth bw and nb
-   border unknowns: UMFPACK when compiled in and sparse_ok (beyond tiny
-   systems), else the LAPACK path of fewer flops (dense up to 4000 unknowns;
-   *lapack_flops receives its estimate if not NULL). */
-static int jamfe__auto_kind(int neq, int nb, int bw, int sparse_ok, double *lapack_flops)
-{
-    double nt = neq + nb, dense = 2.0 / 3.0 * nt * nt * nt;
-    double banded = 2.0 * neq * bw * (bw + 1.0) + 2.0 * neq * bw * 3.0 * (nb + 1.0);
-    int dense_wins = nt <= 64 || (dense < banded && nt <= 4000);
-    if (lapack_flops) *lapack_flops = dense_wins ? dense : banded;
-#ifdef JAMFE_UMFPACK
-    if (sparse_ok && nt > 64) return JAMFE_LINSOLVE_SPARSE;
-#endif
-    (void)sparse_ok;
-    return dense_wins ? JAMFE_LINSOLVE_DENSE : JAMFE_LINSOLVE_BANDED;
-}
-
 /* UMFPACK's frontal updates run about 10x below LAPACK's dense rate on
    these systems (2 GF/s against 25 GF/s, one thread): AUTO leaves the
    sparse path when its flops exceed a tenth of the LAPACK path's. */
 #define JAMFE__SPARSE_RATE 0.1
+
+/* JAMFE_LINSOLVE_AUTO for neq band unknowns of half-bandwidth bw and nb
+   border unknowns, given the flops of the last UMFPACK factorisation of
+   this numbering (sparse_flops, 0: none yet). With UMFPACK compiled in and
+   beyond tiny systems: sparse until measured, then while it costs less
+   than JAMFE__SPARSE_RATE of the LAPACK estimate. Otherwise the LAPACK path
+   of fewer flops (dense up to 4000 unknowns). */
+static int jamfe__auto_kind(int neq, int nb, int bw, double sparse_flops)
+{
+    double nt = neq + nb, dense = 2.0 / 3.0 * nt * nt * nt;
+    double banded = 2.0 * neq * bw * (bw + 1.0) + 2.0 * neq * bw * 3.0 * (nb + 1.0);
+    int dense_wins = nt <= 64 || (dense < banded && nt <= 4000);
+#ifdef JAMFE_UMFPACK
+    if (nt > 64 && !(sparse_flops > JAMFE__SPARSE_RATE * (dense_wins ? dense : banded))) return JAMFE_LINSOLVE_SPARSE;
+#endif
+    (void)sparse_flops;
+    return dense_wins ? JAMFE_LINSOLVE_DENSE : JAMFE_LINSOLVE_BANDED;
+}
 
 /* Number the unknowns: independent nodes in RCM order of the element graph,
    their free components in turn; then the free components of H. The band
@@ -2329,7 +2331,7 @@ static jamfe_result jamfe__number(jamfe_model *m, const jamfe_solver_opts *o)
     w->n_eq = neq;
     w->nb = nb;
     w->kl = w->ku = bw;
-    if (kind == JAMFE_LINSOLVE_AUTO) kind = jamfe__auto_kind(neq, nb, bw, 1, NULL);
+    if (kind == JAMFE_LINSOLVE_AUTO) kind = jamfe__auto_kind(neq, nb, bw, 0);
     w->req_kind = o->linsolver;
     w->kind = kind;
     w->sparse_flops = 0;
@@ -2521,14 +2523,8 @@ static jamfe_result jamfe__assemble(jamfe_model *m, const jamfe_state *s, int wa
         jamfe_linsys_free(&w->ls);
         need += need / 8 + 3; /* margin: the couplings move as the bodies slide */
         if (need > w->n_eq - 1) need = w->n_eq - 1;
-        if (w->req_kind == JAMFE_LINSOLVE_AUTO) {
-            double lf;
-            w->kind = jamfe__auto_kind(w->n_eq, w->nb, need, 0, &lf);
-#ifdef JAMFE_UMFPACK
-            /* left the sparse path on a narrow band that contact has now widened */
-            if (w->sparse_flops > 0 && w->sparse_flops < JAMFE__SPARSE_RATE * lf) w->kind = JAMFE_LINSOLVE_SPARSE;
-#endif
-        }
+        /* (a sparse path left on the narrow band comes back if it now costs less) */
+        if (w->req_kind == JAMFE_LINSOLVE_AUTO) w->kind = jamfe__auto_kind(w->n_eq, w->nb, need, w->sparse_flops);
         r = jamfe_linsys_init(&w->ls, w->n_eq, w->nb, w->kind, need, need, NULL);
         if (r != JAMFE_OK) return r;
         w->kl = w->ku = need;
@@ -2768,10 +2764,10 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
         if (res == JAMFE_OK && w->req_kind == JAMFE_LINSOLVE_AUTO && w->kind == JAMFE_LINSOLVE_SPARSE) {
             /* sparse slower than LAPACK for this pattern (3D cells with wide
                separators): LAPACK until the next numbering */
-            double lf;
-            int k2 = jamfe__auto_kind(w->n_eq, w->nb, w->kl, 0, &lf);
+            int k2;
             w->sparse_flops = w->ls.flops;
-            if (w->ls.flops > JAMFE__SPARSE_RATE * lf) {
+            k2 = jamfe__auto_kind(w->n_eq, w->nb, w->kl, w->sparse_flops);
+            if (k2 != JAMFE_LINSOLVE_SPARSE) {
                 jamfe_linsys_free(&w->ls);
                 w->kind = k2;
                 res = jamfe_linsys_init(&w->ls, w->n_eq, w->nb, k2, w->kl, w->ku, NULL);

@@ -24,7 +24,7 @@
 typedef struct options {
     const char *geometry, *cell, *friction, *out, *restart, *export_inp, *mesh_file;
     double R, E, nu, p, mu, delta, slip_tol, strain, t;
-    int mesh, points, quiet, n_modes, modes[9], threads;
+    int mesh, points, quiet, n_modes, modes[9], threads, threads_set; /* threads_set: OpenBLAS took it */
     double lattice[9], gap[3]; /* --mesh-file: lattice vectors (columns), gaps to close */
     double fibre[8][3];        /* --mesh-file: centre lines of prismatic fibres along z */
     int n_lattice, set_gap, set_rve, n_fibre; /* counts given; 1 if --R, --delta or --mesh was given */
@@ -353,7 +353,7 @@ static void metadata(FILE *f, const options *o, const jamfe_model *m, const jamf
     for (i = 0; i < argc; i++) fprintf(f, " %s", argv[i]);
     /* threaded BLAS sums in another order: bit-identical reruns need the same count */
     fprintf(f, "\n# BLAS threads %d (%s)", o->threads,
-            blas_threads(o->threads) ? "set with openblas_set_num_threads" : "not OpenBLAS: the BLAS's own setting");
+            o->threads_set ? "set with openblas_set_num_threads" : "not OpenBLAS: the BLAS's own setting");
     if (o->mesh_file) { /* lengths in the deck's unit */
         fprintf(f, "\n# mesh-file %s bodies %d\n# lattice (columns)", o->mesh_file, m->mesh.n_bodies);
         for (i = 0; i < 9; i++) num(f, " ", o->lattice[i]);
@@ -531,7 +531,7 @@ int main(int argc, char **argv)
     if (rc) return rc == PARSE_DONE ? 0 : rc;
     k.o = &o;
     k.t0 = now();
-    blas_threads(o.threads);
+    o.threads_set = blas_threads(o.threads);
     r = build(&o, &m, &anchor);
     if (r != JAMFE_OK) {
         fprintf(stderr, "jamfe: building the model: %s\n", m.msg);

@@ -647,7 +647,11 @@ static void jamfe_inp__free_rd(jamfe_inp__rd *r)
 }
 
 /* The data lines of the keyword being read, until the next keyword. */
-enum { JAMFE_INP__SKIP, JAMFE_INP__NODE, JAMFE_INP__ELEMENT, JAMFE_INP__ELSET, JAMFE_INP__SURFACE };
+enum {
+    JAMFE_INP__SKIP, JAMFE_INP__NODE, JAMFE_INP__ELEMENT, JAMFE_INP__ELSET, JAMFE_INP__SURFACE,
+    JAMFE_INP__INSTANCE, /* must have no data lines (no transformation) */
+    JAMFE_INP__HEADING   /* free text */
+};
 
 /* Read the deck text[0..n) (file: the name for messages) into mesh (empty on
    entry) and im. Returns 0, or -1 with msg "file:line: what". */
@@ -728,8 +732,8 @@ static int jamfe_inp_read(const char *text, size_t n, const char *file, jamfe_me
                 }
             } else if (!strcmp(kw, "*INSTANCE") || !strcmp(kw, "*END PART") || !strcmp(kw, "*ASSEMBLY") ||
                        !strcmp(kw, "*END INSTANCE") || !strcmp(kw, "*END ASSEMBLY") || !strcmp(kw, "*HEADING")) {
-                if (!strcmp(kw, "*INSTANCE")) state = -1; /* must have no data lines (no transformation) */
-                if (!strcmp(kw, "*HEADING")) state = -2;  /* free text */
+                if (!strcmp(kw, "*INSTANCE")) state = JAMFE_INP__INSTANCE;
+                if (!strcmp(kw, "*HEADING")) state = JAMFE_INP__HEADING;
             } else if (!strstr(im->skipped, kw)) {
                 size_t l = strlen(im->skipped);
                 if (l + strlen(kw) + 2 < sizeof im->skipped)
@@ -737,9 +741,9 @@ static int jamfe_inp_read(const char *text, size_t n, const char *file, jamfe_me
             }
             continue;
         }
-        if (state == -2 || state == JAMFE_INP__SKIP) continue;
+        if (state == JAMFE_INP__HEADING || state == JAMFE_INP__SKIP) continue;
         if (!r.buf[0]) continue;
-        if (state == -1) {
+        if (state == JAMFE_INP__INSTANCE) {
             jamfe_inp__err(&r, r.line, "*INSTANCE with a translation or rotation is not read");
             goto done;
         }
