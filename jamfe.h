@@ -125,7 +125,7 @@ enum {
 typedef struct jamfe_linsys {
     int n, nb, kind;   /* kind: JAMFE_LINSOLVE_DENSE or _BANDED */
     int kl, ku, ldab;  /* band half-widths in permuted numbering; leading dim */
-    int *perm;         /* [n] permuted position of unknown i (owned copy) */
+    int *perm;         /* [n] permuted position of unknown i (owned copy; NULL when sparse) */
     double *a;         /* band storage (ldab x n) or dense (n+nb)^2, col-major */
     double *B, *C, *D; /* n x nb, nb x n, nb x nb, col-major */
     int *ipiv;         /* pivots, n+nb */
