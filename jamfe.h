@@ -109,7 +109,7 @@ JAMFE_API double jamfe_inv3(const double A[9], double Ai[9]);
 enum {
     JAMFE_LINSOLVE_AUTO = 0,   /* sparse when compiled in (JAMFE_UMFPACK) and the system is not
                                   tiny; else dense or banded, whichever needs fewer flops */
-    JAMFE_LINSOLVE_DENSE = 1,  /* LAPACK dgesv on the full matrix */
+    JAMFE_LINSOLVE_DENSE = 1,  /* LAPACK dgetrf/dgetrs on the full matrix */
     JAMFE_LINSOLVE_BANDED = 2, /* LAPACK dgbtrf/dgbtrs, border by elimination */
     JAMFE_LINSOLVE_SPARSE = 3  /* UMFPACK sparse LU of the whole system: only when the
                                   implementation is compiled with -DJAMFE_UMFPACK (link
@@ -138,7 +138,10 @@ typedef struct jamfe_linsys {
     int *ti, *tj, *Ap, *Ai, *pAp, *pAi, pnz;
     double *tv, *Ax;
     size_t nnz, cap;
-    void *symbolic;
+    void *symbolic, *numeric; /* UMFPACK: symbolic analysis; numeric factors (kept for re-solves) */
+    int factored;      /* the factors of the last jamfe_linsys_factor are held (cleared by _zero) */
+    double S[81];      /* banded: LU of the border's Schur complement D - C A^-1 B */
+    int ipS[9];
 } jamfe_linsys;
 
 /* kl, ku: half-bandwidths of A in permuted numbering (ignored when dense).
@@ -150,8 +153,14 @@ JAMFE_API void jamfe_linsys_zero(jamfe_linsys *ls);
    return JAMFE_ERR_ARG. */
 JAMFE_API jamfe_result jamfe_linsys_add(jamfe_linsys *ls, int i, int j, double v);
 /* Factorise and solve in place: x holds [f; g] on entry and [x; y] on exit.
-   The matrix is destroyed (refill before the next solve). */
+   The matrix is destroyed (refill before the next solve). Same as
+   jamfe_linsys_factor then jamfe_linsys_resolve. */
 JAMFE_API jamfe_result jamfe_linsys_solve(jamfe_linsys *ls, double *x);
+/* Factorise the assembled matrix (in place: the entries are destroyed). */
+JAMFE_API jamfe_result jamfe_linsys_factor(jamfe_linsys *ls);
+/* Solve in place with the factors held (JAMFE_ERR_ARG when there are none:
+   after jamfe_linsys_zero); any number of right-hand sides, one at a time. */
+JAMFE_API jamfe_result jamfe_linsys_resolve(const jamfe_linsys *ls, double *x);
 JAMFE_API void jamfe_linsys_free(jamfe_linsys *ls);
 
 /* Reverse Cuthill-McKee ordering of a graph in CSR form (xadj[n+1], adj).
@@ -434,6 +443,13 @@ JAMFE_API jamfe_result jamfe_check_tangent(jamfe_model *m, const jamfe_state *s,
 /* ------------------------------------------------------------------------
    [S9] Newton-Raphson solver
    ------------------------------------------------------------------------ */
+enum {
+    JAMFE_NEWTON_KEEP = 0, /* keep the last factorisation (also from the previous increment)
+                              while each step cuts the residual by 4 or more; else
+                              factorise the tangent at the current state ([S9]) */
+    JAMFE_NEWTON_FULL = 1  /* factorise the consistent tangent at every iteration
+                              (quadratic convergence; the reference) */
+};
 typedef struct jamfe_solver_opts {
     double rtol;      /* force residual / reference force (default 1e-10) */
     double utol;      /* last correction / increment displacement (default 1e-6) */
@@ -443,13 +459,15 @@ typedef struct jamfe_solver_opts {
     double dlam_min;  /* smallest increment, fraction of the step (default 1e-8) */
     double dlam_max;  /* largest increment (default 1) */
     int linsolver;    /* JAMFE_LINSOLVE_* (default AUTO) */
+    int newton;       /* JAMFE_NEWTON_* (default KEEP) */
     FILE *log;        /* per-iteration log, or NULL for silence */
     double (*clock)(void); /* seconds, for the timing statistics; NULL = clock() */
 } jamfe_solver_opts;
 
 typedef struct jamfe_solver_stats {
     int increments, iterations, cutbacks, max_iter_inc;
-    int n_assembly, n_factor;          /* tangent assemblies, factorisations */
+    int n_assembly, n_factor;          /* assemblies, factorisations */
+    int n_resolve;                     /* solves with a kept factorisation (JAMFE_NEWTON_KEEP) */
     int n_eq, n_border, kl, ku, kind;  /* system size, band and JAMFE_LINSOLVE_* after ordering */
     int kind_end, kl_end;              /* solver and half-band at the end (contact couplings widen
                                           the band; AUTO may move to dense, or off the sparse path) */
@@ -703,13 +721,14 @@ static void jamfe__mul3t(const double A[9], const double B[9], double C[9])
 #include <suitesparse/umfpack.h>
 #endif
 /* LAPACK prototypes, declared here so that no LAPACK header is needed. */
-extern void dgesv_(const int *n, const int *nrhs, double *a, const int *lda, int *ipiv,
-                   double *b, const int *ldb, int *info);
 extern void dgbtrf_(const int *m, const int *n, const int *kl, const int *ku, double *ab,
                     const int *ldab, int *ipiv, int *info);
 extern void dgbtrs_(const char *trans, const int *n, const int *kl, const int *ku,
                     const int *nrhs, const double *ab, const int *ldab, const int *ipiv,
                     double *b, const int *ldb, int *info, size_t trans_len);
+extern void dgetrf_(const int *m, const int *n, double *a, const int *lda, int *ipiv, int *info);
+extern void dgetrs_(const char *trans, const int *n, const int *nrhs, const double *a, const int *lda,
+                    const int *ipiv, double *b, const int *ldb, int *info, size_t trans_len);
 
 #define JAMFE__PIVOT_TOL 1e-13
 
@@ -733,6 +752,7 @@ JAMFE_API void jamfe_linsys_free(jamfe_linsys *ls)
     JAMFE_FREE(ls->pAi);
 #ifdef JAMFE_UMFPACK
     if (ls->symbolic) umfpack_di_free_symbolic(&ls->symbolic);
+    if (ls->numeric) umfpack_di_free_numeric(&ls->numeric);
 #endif
     memset(ls, 0, sizeof *ls);
 }
@@ -797,6 +817,7 @@ oom:
 JAMFE_API void jamfe_linsys_zero(jamfe_linsys *ls)
 {
     size_t nt = (size_t)ls->n + (size_t)ls->nb;
+    ls->factored = 0; /* the entries (dense, banded) or the compressed columns (sparse) go */
     if (ls->kind == JAMFE_LINSOLVE_SPARSE) {
         ls->nnz = 0;
     } else if (ls->kind == JAMFE_LINSOLVE_BANDED) {
@@ -873,18 +894,8 @@ static int jamfe__tiny_pivot(const double *a, int n, size_t step, double scale)
 }
 
 #ifdef JAMFE_UMFPACK
-/* UMFPACK: compress the triplets (summing duplicates), analyse the pattern
-   when it differs from the last one, factorise, solve. */
-static jamfe_result jamfe__sparse_solve(jamfe_linsys *ls, double *x)
+static void jamfe__umf_control(double *control)
 {
-    int nt = ls->n + ls->nb, st, same;
-    double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
-    void *numeric = NULL;
-    if (!ls->Ai) { /* sized with the triplets' capacity: allocated again only when they grow */
-        ls->Ai = (int *)JAMFE_MALLOC(ls->cap * sizeof(int));
-        ls->Ax = (double *)JAMFE_MALLOC(ls->cap * sizeof(double));
-    }
-    if (!ls->Ai || !ls->Ax || ls->nnz > 0x7fffffff) return JAMFE_ERR_ALLOC;
     umfpack_di_defaults(control);
     control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC; /* FE tangents: structurally symmetric, AMD on A + A^T */
     /* partial pivoting, as dgesv: the default thresholds (0.001 on the
@@ -893,6 +904,25 @@ static jamfe_result jamfe__sparse_solve(jamfe_linsys *ls, double *x)
        instead of 23) */
     control[UMFPACK_SYM_PIVOT_TOLERANCE] = 1.0;
     control[UMFPACK_PIVOT_TOLERANCE] = 1.0;
+}
+#endif
+
+#ifdef JAMFE_UMFPACK
+/* UMFPACK: compress the triplets (summing duplicates), analyse the pattern
+   when it differs from the last one, factorise; the numeric factors are
+   kept for jamfe_linsys_resolve. */
+static jamfe_result jamfe__sparse_factor(jamfe_linsys *ls)
+{
+    int nt = ls->n + ls->nb, st, same;
+    double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+    if (ls->numeric) umfpack_di_free_numeric(&ls->numeric);
+    ls->numeric = NULL;
+    if (!ls->Ai) { /* sized with the triplets' capacity: allocated again only when they grow */
+        ls->Ai = (int *)JAMFE_MALLOC(ls->cap * sizeof(int));
+        ls->Ax = (double *)JAMFE_MALLOC(ls->cap * sizeof(double));
+    }
+    if (!ls->Ai || !ls->Ax || ls->nnz > 0x7fffffff) return JAMFE_ERR_ALLOC;
+    jamfe__umf_control(control);
     st = umfpack_di_triplet_to_col(nt, nt, (int)ls->nnz, ls->ti, ls->tj, ls->tv, ls->Ap, ls->Ai, ls->Ax, NULL);
     if (st != UMFPACK_OK) return st == UMFPACK_ERROR_out_of_memory ? JAMFE_ERR_ALLOC : JAMFE_ERR_ARG;
     same = ls->symbolic && ls->pnz == ls->Ap[nt] && !memcmp(ls->pAp, ls->Ap, sizeof(int) * ((size_t)nt + 1)) &&
@@ -911,75 +941,105 @@ static jamfe_result jamfe__sparse_solve(jamfe_linsys *ls, double *x)
         memcpy(ls->pAi, ls->Ai, sizeof(int) * (size_t)ls->Ap[nt]);
         ls->pnz = ls->Ap[nt];
     }
-    st = umfpack_di_numeric(ls->Ap, ls->Ai, ls->Ax, ls->symbolic, &numeric, control, info);
+    st = umfpack_di_numeric(ls->Ap, ls->Ai, ls->Ax, ls->symbolic, &ls->numeric, control, info);
     ls->flops = info[UMFPACK_FLOPS] > 0 ? info[UMFPACK_FLOPS] : 0;
     /* singular, or a pivot ratio below the tolerance of the LAPACK paths */
-    if (st == UMFPACK_WARNING_singular_matrix || (st == UMFPACK_OK && !(info[UMFPACK_RCOND] > JAMFE__PIVOT_TOL))) {
-        umfpack_di_free_numeric(&numeric);
-        return JAMFE_ERR_SINGULAR;
-    }
-    if (st != UMFPACK_OK) {
-        umfpack_di_free_numeric(&numeric);
+    if (st != UMFPACK_OK || !(info[UMFPACK_RCOND] > JAMFE__PIVOT_TOL)) {
+        if (ls->numeric) umfpack_di_free_numeric(&ls->numeric);
+        ls->numeric = NULL;
         return st == UMFPACK_ERROR_out_of_memory ? JAMFE_ERR_ALLOC : JAMFE_ERR_SINGULAR;
     }
-    st = umfpack_di_solve(UMFPACK_A, ls->Ap, ls->Ai, ls->Ax, ls->work, x, numeric, control, info);
-    umfpack_di_free_numeric(&numeric);
-    if (st != UMFPACK_OK) return JAMFE_ERR_SINGULAR;
-    memcpy(x, ls->work, sizeof(double) * (size_t)nt);
     return JAMFE_OK;
 }
 #endif
 
-JAMFE_API jamfe_result jamfe_linsys_solve(jamfe_linsys *ls, double *x)
+JAMFE_API jamfe_result jamfe_linsys_factor(jamfe_linsys *ls)
 {
-    int n = ls->n, nb = ls->nb, nt = n + nb, info = 0, one = 1, i, j, k;
+    int n = ls->n, nb = ls->nb, nt = n + nb, info = 0, i, j, k;
     double scale;
+    jamfe_result r = JAMFE_OK;
+    ls->factored = 0;
+    if (ls->kind == JAMFE_LINSOLVE_SPARSE) {
 #ifdef JAMFE_UMFPACK
-    if (ls->kind == JAMFE_LINSOLVE_SPARSE) return jamfe__sparse_solve(ls, x);
+        r = jamfe__sparse_factor(ls);
+#else
+        r = JAMFE_ERR_ARG;
 #endif
-    if (ls->kind == JAMFE_LINSOLVE_DENSE) {
-        double *b = ls->work; /* right-hand side in matrix numbering */
-        for (i = 0; i < nt; i++) b[i < n ? ls->perm[i] : i] = x[i];
+    } else if (ls->kind == JAMFE_LINSOLVE_DENSE) {
         scale = jamfe__maxdiag(ls->a, nt, (size_t)nt + 1);
-        dgesv_(&nt, &one, ls->a, &nt, ls->ipiv, b, &nt, &info);
+        dgetrf_(&nt, &nt, ls->a, &nt, ls->ipiv, &info);
         ls->flops = 2.0 / 3.0 * (double)nt * nt * nt;
         if (info < 0) return JAMFE_ERR_LAPACK;
         if (info > 0 || jamfe__tiny_pivot(ls->a, nt, (size_t)nt + 1, scale)) return JAMFE_ERR_SINGULAR;
-        for (i = 0; i < nt; i++) x[i] = b[i < n ? ls->perm[i] : i];
-        return JAMFE_OK;
     } else {
-        /* work = [B | f] in permuted numbering, then A^-1 [B | f] */
-        int nrhs = nb + 1, ip[9];
-        double *W = ls->work, *z = ls->work + (size_t)n * (size_t)nb, S[81], g[9];
+        /* A = LU, then W = A^-1 B (kept in work) and the Schur complement
+           S = D - C W, factorised in turn */
+        double *W = ls->work;
         size_t dstep = (size_t)ls->ldab;
         const double *diag = ls->a + ls->kl + ls->ku;
-        memcpy(W, ls->B, sizeof(double) * (size_t)n * (size_t)nb);
-        for (i = 0; i < n; i++) z[ls->perm[i]] = x[i];
         scale = jamfe__maxdiag(diag, n, dstep);
         dgbtrf_(&n, &n, &ls->kl, &ls->ku, ls->a, &ls->ldab, ls->ipiv, &info);
         ls->flops = 2.0 * (double)n * ls->kl * ls->ku; /* without row interchanges */
         if (info < 0) return JAMFE_ERR_LAPACK;
         if (info > 0 || jamfe__tiny_pivot(diag, n, dstep, scale)) return JAMFE_ERR_SINGULAR;
-        dgbtrs_("N", &n, &ls->kl, &ls->ku, &nrhs, ls->a, &ls->ldab, ls->ipiv, W, &n, &info, 1);
-        if (info != 0) return JAMFE_ERR_LAPACK;
         if (nb > 0) {
-            /* Schur complement S = D - C A^-1 B and g - C A^-1 f */
+            memcpy(W, ls->B, sizeof(double) * (size_t)n * (size_t)nb);
+            dgbtrs_("N", &n, &ls->kl, &ls->ku, &nb, ls->a, &ls->ldab, ls->ipiv, W, &n, &info, 1);
+            if (info != 0) return JAMFE_ERR_LAPACK;
             for (j = 0; j < nb; j++)
                 for (i = 0; i < nb; i++) {
                     double s = ls->D[(size_t)j * nb + i];
                     const double *c = ls->C + i, *w = W + (size_t)j * n;
                     for (k = 0; k < n; k++) s -= c[(size_t)k * nb] * w[k];
-                    S[j * nb + i] = s;
+                    ls->S[j * nb + i] = s;
                 }
+            scale = jamfe__maxdiag(ls->S, nb, (size_t)nb + 1);
+            dgetrf_(&nb, &nb, ls->S, &nb, ls->ipS, &info);
+            if (info < 0) return JAMFE_ERR_LAPACK;
+            if (info > 0 || jamfe__tiny_pivot(ls->S, nb, (size_t)nb + 1, scale)) return JAMFE_ERR_SINGULAR;
+        }
+    }
+    if (r == JAMFE_OK) ls->factored = 1;
+    return r;
+}
+
+JAMFE_API jamfe_result jamfe_linsys_resolve(const jamfe_linsys *ls, double *x)
+{
+    int n = ls->n, nb = ls->nb, nt = n + nb, info = 0, one = 1, i, j, k;
+    if (!ls->factored) return JAMFE_ERR_ARG;
+    if (ls->kind == JAMFE_LINSOLVE_SPARSE) {
+#ifdef JAMFE_UMFPACK
+        double control[UMFPACK_CONTROL], info2[UMFPACK_INFO];
+        jamfe__umf_control(control);
+        if (umfpack_di_solve(UMFPACK_A, ls->Ap, ls->Ai, ls->Ax, ls->work, x, ls->numeric, control, info2) !=
+            UMFPACK_OK)
+            return JAMFE_ERR_SINGULAR;
+        memcpy(x, ls->work, sizeof(double) * (size_t)nt);
+        return JAMFE_OK;
+#else
+        return JAMFE_ERR_ARG;
+#endif
+    } else if (ls->kind == JAMFE_LINSOLVE_DENSE) {
+        double *b = ls->work; /* right-hand side in matrix numbering */
+        for (i = 0; i < nt; i++) b[i < n ? ls->perm[i] : i] = x[i];
+        dgetrs_("N", &nt, &one, ls->a, &nt, ls->ipiv, b, &nt, &info, 1);
+        if (info != 0) return JAMFE_ERR_LAPACK;
+        for (i = 0; i < nt; i++) x[i] = b[i < n ? ls->perm[i] : i];
+    } else {
+        /* z = A^-1 f, y = S^-1 (g - C z), x = z - W y */
+        const double *W = ls->work;
+        double *z = ls->work + (size_t)n * (size_t)nb, g[9];
+        for (i = 0; i < n; i++) z[ls->perm[i]] = x[i];
+        dgbtrs_("N", &n, &ls->kl, &ls->ku, &one, ls->a, &ls->ldab, ls->ipiv, z, &n, &info, 1);
+        if (info != 0) return JAMFE_ERR_LAPACK;
+        if (nb > 0) {
             for (i = 0; i < nb; i++) {
                 double s = x[n + i];
                 for (k = 0; k < n; k++) s -= ls->C[(size_t)k * nb + i] * z[k];
                 g[i] = s;
             }
-            scale = jamfe__maxdiag(S, nb, (size_t)nb + 1);
-            dgesv_(&nb, &one, S, &nb, ip, g, &nb, &info);
-            if (info < 0) return JAMFE_ERR_LAPACK;
-            if (info > 0 || jamfe__tiny_pivot(S, nb, (size_t)nb + 1, scale)) return JAMFE_ERR_SINGULAR;
+            dgetrs_("N", &nb, &one, ls->S, &nb, ls->ipS, g, &nb, &info, 1);
+            if (info != 0) return JAMFE_ERR_LAPACK;
             for (j = 0; j < nb; j++) {
                 const double *w = W + (size_t)j * n;
                 for (k = 0; k < n; k++) z[k] -= w[k] * g[j];
@@ -987,8 +1047,14 @@ JAMFE_API jamfe_result jamfe_linsys_solve(jamfe_linsys *ls, double *x)
             for (i = 0; i < nb; i++) x[n + i] = g[i];
         }
         for (i = 0; i < n; i++) x[i] = z[ls->perm[i]];
-        return JAMFE_OK;
     }
+    return JAMFE_OK;
+}
+
+JAMFE_API jamfe_result jamfe_linsys_solve(jamfe_linsys *ls, double *x)
+{
+    jamfe_result r = jamfe_linsys_factor(ls);
+    return r == JAMFE_OK ? jamfe_linsys_resolve(ls, x) : r;
 }
 
 /* Breadth-first level structure from root over the unvisited vertices of its
@@ -1880,6 +1946,9 @@ JAMFE_API jamfe_result jamfe_hex8(const jamfe_material *mat, int formulation,
 typedef struct jamfe__work {
     int n_eq, nb, kind, kl, ku, dirty;
     int req_kind;     /* the solver kind the numbering was made for */
+    int K_end;        /* w->ls holds the tangent (unfactorised) at the last converged state */
+    int keep_wait, keep_backoff; /* JAMFE_NEWTON_KEEP: increments left in full Newton, and their
+                                    number after the next failure of kept factors ([S9]) */
     double sparse_flops; /* AUTO: flops of the last sparse factorisation (0: none yet) */
     int *eq;          /* [3*n_nodes] equation of a free independent component, else -1 */
     int heq[9];       /* border index of a free component of H, else -1 */
@@ -2189,6 +2258,10 @@ JAMFE_API void jamfe_step_begin(jamfe_model *m, jamfe_state *s)
     memcpy(m->H0, s->H, sizeof m->H0);
     memcpy(m->P0, s->P, sizeof m->P0);
     s->lambda = 0.0;
+    if (m->work) { /* a new step: the solver keeps nothing from the last one ([S9], KEEP) */
+        jamfe__work *w = (jamfe__work *)m->work;
+        w->ls.factored = w->K_end = w->keep_wait = w->keep_backoff = 0;
+    }
 }
 
 JAMFE_API void jamfe_node_u(const jamfe_model *m, const jamfe_state *s, int node, double u[3])
@@ -2267,6 +2340,7 @@ static jamfe_result jamfe__number(jamfe_model *m, const jamfe_solver_opts *o)
     int *xadj = NULL, *adj = NULL, *ecount = NULL, *eadj = NULL, *mark = NULL, *order = NULL;
     int kind = o->linsolver;
     jamfe_result r = JAMFE_ERR_ALLOC;
+    w->K_end = w->keep_wait = w->keep_backoff = 0; /* a new system: no tangent held */
     ecount = (int *)jamfe__calloc((size_t)nn + 1, sizeof(int));
     mark = (int *)jamfe__calloc((size_t)nn, sizeof(int));
     xadj = (int *)jamfe__calloc((size_t)nn + 1, sizeof(int));
@@ -2515,7 +2589,7 @@ static jamfe_result jamfe__assemble(jamfe_model *m, const jamfe_state *s, int wa
         }
         if (m->n_slaves > 0) {
             r = jamfe__contact_assemble(m, s, want_K, dH, &W, &need);
-            if (r != JAMFE_OK && need < 0) return r;
+            if (r == JAMFE_ERR_ALLOC || (r != JAMFE_OK && need < 0)) return r;
         }
         if (need < 0) break;
         /* widen the band for the contact couplings and assemble again (AUTO:
@@ -2656,6 +2730,20 @@ static double jamfe__norm(const double *v, int n)
     return sqrt(s);
 }
 
+/* Factorise the assembled tangent, timed and counted. */
+static jamfe_result jamfe__factor(jamfe_model *m, const jamfe_solver_opts *o, jamfe_solver_stats *st)
+{
+    jamfe__work *w = (jamfe__work *)m->work;
+    double t = jamfe__now(o);
+    jamfe_result r = jamfe_linsys_factor(&w->ls);
+    if (st) {
+        st->t_factor_solve += jamfe__now(o) - t;
+        st->flops += w->ls.flops;
+        st->n_factor++;
+    }
+    return r;
+}
+
 /* One increment to lambda. On failure the state is garbage (the caller
    restores it) and why[] says what went wrong; *iters = 0 on a failure of
    the very first factorisation. */
@@ -2665,7 +2753,8 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
 {
     jamfe__work *w = (jamfe__work *)m->work;
     int nn = m->mesh.n_nodes, nt = w->n_eq + w->nb, c, k, it, bad = -1;
-    double dH[9], Hn[9], r0 = 0.0, dnorm = 0.0, t, rprev = 1e300, rlast = 1e300;
+    double dH[9], Hn[9], r0 = 0.0, dnorm = 0.0, t, rprev = 1e300, rlast = 1e300, rprev_step = 1e300;
+    int chord = 0, n_chord = 0; /* the last correction came from kept factors; their number */
     jamfe_result res;
     for (c = 0; c < 3 * nn; c++) {
         w->dup[c] = m->fixed[c] ? m->u0[c] + lambda * (m->u_end[c] - m->u0[c]) - s->u[c] : 0.0;
@@ -2678,10 +2767,27 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
     }
     *iters = 0;
     jamfe__contact_reset_hints(m); /* facet hints live within one increment: reproducible */
+    if (o->newton == JAMFE_NEWTON_FULL) w->ls.factored = 0;
+    else if (!w->ls.factored && w->K_end && jamfe__factor(m, o, st) != JAMFE_OK)
+        w->ls.factored = 0; /* the tangent left by the last converged increment, not yet factorised */
+    w->K_end = 0;
     for (it = 0;; it++) {
         double rn, fref, uref, fe = 0.0, fp = 0.0;
+        /* KEEP: the tangent is assembled only when there are no factors to
+           reuse, or (below) when the last step with them did not contract */
+        int want_K = it < o->max_iter && (o->newton == JAMFE_NEWTON_FULL || !w->ls.factored);
+        /* the predictor: with a fresh tangent, its linear part K_fp du_p is
+           assembled at u_n (element by element, below); with kept factors
+           the prescribed increments are applied first and the residual at
+           u_n + du_p, which contains K_fp du_p to first order, drives the
+           first correction (no element tangents needed) */
+        int linear_pred = it == 0 && want_K;
+        if (it == 0 && !linear_pred) {
+            for (c = 0; c < 3 * nn; c++) s->u[c] += w->dup[c];
+            for (k = 0; k < 9; k++) s->H[k] += dH[k];
+        }
         t = jamfe__now(o);
-        res = jamfe__assemble(m, s, it < o->max_iter, it == 0 ? dH : NULL, NULL, &bad);
+        res = jamfe__assemble(m, s, want_K, linear_pred ? dH : NULL, NULL, &bad);
         if (st) {
             st->t_assembly += jamfe__now(o) - t;
             st->n_assembly++;
@@ -2691,7 +2797,8 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
                      res == JAMFE_ERR_INVERTED ? "inverted (det F <= 0)" : jamfe_result_string(res));
             return res;
         }
-        if (it == 0) { /* the predictor has been assembled: apply du_p */
+        w->K_end = want_K; /* should the increment converge here, a tangent at its end state */
+        if (linear_pred) { /* the predictor has been assembled: apply du_p */
             for (c = 0; c < 3 * nn; c++) s->u[c] += w->dup[c];
             for (k = 0; k < 9; k++) s->H[k] += dH[k];
         }
@@ -2724,13 +2831,13 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             if (uref < 1e-9 * sqrt(tot)) uref = 1e-9 * sqrt(tot);
             if (uref < 1e-12 * m->lchar) uref = 1e-12 * m->lchar;
             if (o->log)
-                fprintf(o->log, "  inc %d lambda %.9g iter %d  |R|/f_ref %.3e  |du|/|Du| %.3e\n", inc,
-                        lambda, it, rn / fref, dnorm / uref);
+                fprintf(o->log, "  inc %d lambda %.9g iter %d  |R|/f_ref %.3e  |du|/|Du| %.3e%s\n", inc,
+                        lambda, it, rn / fref, dnorm / uref, chord ? "  (kept LU)" : "");
             if (st) st->last_residual = rn / fref;
             /* Converged; or stalled at round-off: the correction no longer
                changes u in its last digits and the residual is small (the
                floor comes from the cancellation in grad u, e.g. at nu -> 0.5) */
-            if (nt == 0 || (rn <= o->rtol * fref && dnorm <= o->utol * uref) ||
+            if (nt == 0 || (rn <= o->rtol * (chord ? 1e-3 : 1.0) * fref && dnorm <= o->utol * uref) ||
                 (dnorm <= 1e-12 * sqrt(tot) && rn <= 1e-6 * fref)) {
                 *iters = it;
                 return JAMFE_OK;
@@ -2752,16 +2859,28 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
                 snprintf(why, wl, "residual diverged at iteration %d (|R|/f_ref = %.3e)", it, rn / fref);
                 return JAMFE_ERR_CONVERGENCE;
             }
+            if (!want_K && (rn > 0.25 * rprev_step || ++n_chord > 8)) {
+                /* the kept factors no longer contract the residual (the
+                   contact statuses changed, or the state moved too far), or
+                   too slowly: jamfe_solve_to repeats the increment with full
+                   Newton from its start (from here, the iterates may be lost) */
+                snprintf(why, wl, "the kept factorisation did not contract the residual at iteration %d", it);
+                return JAMFE_ERR_CONVERGENCE;
+            }
         }
+        rprev_step = rn;
         for (c = 0; c < nt; c++) w->dx[c] = -w->R[c];
-        t = jamfe__now(o);
-        res = jamfe_linsys_solve(&w->ls, w->dx);
-        if (st) {
-            st->t_factor_solve += jamfe__now(o) - t;
-            st->flops += w->ls.flops;
-            st->n_factor++;
+        res = want_K ? jamfe__factor(m, o, st) : JAMFE_OK;
+        if (res == JAMFE_OK) {
+            t = jamfe__now(o);
+            res = jamfe_linsys_resolve(&w->ls, w->dx);
+            if (st) {
+                st->t_factor_solve += jamfe__now(o) - t;
+                st->n_resolve += !want_K;
+            }
         }
-        if (res == JAMFE_OK && w->req_kind == JAMFE_LINSOLVE_AUTO && w->kind == JAMFE_LINSOLVE_SPARSE) {
+        chord = !want_K;
+        if (res == JAMFE_OK && want_K && w->req_kind == JAMFE_LINSOLVE_AUTO && w->kind == JAMFE_LINSOLVE_SPARSE) {
             /* sparse slower than LAPACK for this pattern (3D cells with wide
                separators): LAPACK until the next numbering */
             int k2;
@@ -2800,10 +2919,11 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     jamfe_solver_stats *st = stats ? stats : &dummy;
     size_t n3 = 3 * (size_t)m->mesh.n_nodes;
     double t0, Hb[9], Pb[9], *fb;
-    int steps = 0;
+    int steps = 0, newton;
     jamfe_result r = JAMFE_OK;
     char why[200];
     jamfe__defaults(opts, &o);
+    newton = o.newton;
     t0 = jamfe__now(&o);
     if (!(lambda_end <= 1.0) || !(lambda_end >= s->lambda))
         return jamfe__fail(m, JAMFE_ERR_ARG, "lambda_end %g outside [lambda = %g, 1]", lambda_end, s->lambda);
@@ -2822,7 +2942,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     if (s->dlambda > o.dlam_max) s->dlambda = o.dlam_max;
     while (s->lambda < lambda_end) {
         double dl = s->dlambda, target;
-        int its = 0, truncated = 0;
+        int its = 0, truncated = 0, resolves0 = st->n_resolve;
         if (s->lambda + dl >= lambda_end - 1e-12 * dl) {
             dl = lambda_end - s->lambda;
             truncated = 1;
@@ -2837,7 +2957,33 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
         memcpy(fb, s->f, sizeof(double) * n3);
         memcpy(Hb, s->H, sizeof Hb);
         memcpy(Pb, s->P, sizeof Pb);
+        /* KEEP: after kept factors failed, the next increments use full
+           Newton, 1, 2, 4, ... 32 of them as the failures repeat (a hard
+           stretch of the path), until kept factors succeed again */
+        if (newton == JAMFE_NEWTON_KEEP && w->keep_wait > 0) {
+            w->keep_wait--;
+            o.newton = JAMFE_NEWTON_FULL;
+        }
         r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &its, why, sizeof why);
+        if (r != JAMFE_OK && o.newton == JAMFE_NEWTON_KEEP &&
+            (r == JAMFE_ERR_CONVERGENCE || r == JAMFE_ERR_SINGULAR || r == JAMFE_ERR_INVERTED)) {
+            /* kept factors can lead the iterates where full Newton would not
+               go (contacts opened: a singular tangent): the same increment
+               once more with a tangent at every iteration before cutting back */
+            if (o.log) fprintf(o.log, "  retry with full Newton at lambda %.9g: %s\n", s->lambda, why);
+            memcpy(s->u, w->ubak, sizeof(double) * n3);
+            memcpy(s->f, fb, sizeof(double) * n3);
+            memcpy(s->H, Hb, sizeof Hb);
+            memcpy(s->P, Pb, sizeof Pb);
+            w->K_end = 0;
+            w->keep_backoff = w->keep_backoff > 0 ? (w->keep_backoff < 32 ? 2 * w->keep_backoff : 32) : 1;
+            w->keep_wait = w->keep_backoff;
+            o.newton = JAMFE_NEWTON_FULL;
+            r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &its, why, sizeof why);
+        } else if (r == JAMFE_OK && o.newton == JAMFE_NEWTON_KEEP) {
+            w->keep_backoff = 0;
+        }
+        o.newton = newton;
         if (r == JAMFE_OK && m->n_slaves > 0 && m->copt.friction == JAMFE_FRICTION_EXACT) {
             /* exact stick (augmented Lagrangian, Uzawa): the multipliers take
                the converged tractions and Newton is repeated until the
@@ -2860,7 +3006,8 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             jamfe__contact_commit(m, s); /* friction history: the return map's anchors */
             if (its > st->max_iter_inc) st->max_iter_inc = its;
             if (!truncated || dl >= s->dlambda) {
-                if (its <= 4) s->dlambda = dl * 1.5;
+                /* easy: 4 Newton iterations, or 8 with kept factors (cheap) */
+                if (its <= (st->n_resolve > resolves0 ? 8 : 4)) s->dlambda = dl * 1.5;
                 else if (its >= 12) s->dlambda = dl * 0.7;
                 if (s->dlambda > o.dlam_max) s->dlambda = o.dlam_max;
             }
@@ -2879,6 +3026,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             break;
         }
         st->cutbacks++;
+        w->ls.factored = w->K_end = 0; /* factors of a state that failed: the retry starts from its tangent */
         if (o.log) fprintf(o.log, "  cutback at lambda %.9g (increment %.3g): %s\n", s->lambda, dl, why);
         s->dlambda = 0.25 * dl;
         if (s->dlambda < o.dlam_min) {
@@ -3344,8 +3492,13 @@ JAMFE_API jamfe_result jamfe_run_mode(jamfe_model *m, const jamfe_state *C, int 
                         work->lambda * strain, strain, why);
             return r;
         }
-        r = jamfe_homogenised_stress(m, work, pt.ds);
-        if (r != JAMFE_OK) return r;
+        if (st.increments > 0) { /* the increment's last assembly was at this converged state */
+            const jamfe__work *w = (const jamfe__work *)m->work;
+            for (i = 0; i < 9; i++) pt.ds[i] = w->fH[i] / m->V0;
+        } else {
+            r = jamfe_homogenised_stress(m, work, pt.ds);
+            if (r != JAMFE_OK) return r;
+        }
         for (i = 0; i < 9; i++) {
             pt.ds[i] -= C->sC[i];
             pt.F[i] = work->H[i] + (i % 4 == 0 ? 1.0 : 0.0);
@@ -3874,8 +4027,13 @@ static int jamfe__contact_kernel(const jamfe__cpar *cp, const jamfe__cx x[9][3],
 struct jamfe__cwork {
     int *cell_start;   /* [ncell + 1] grid CSR */
     int *cell_list;    /* entries: facet * 27 + image */
+    int *cell_fill;    /* [ncell] binning counters */
+    size_t cap_start, cap_list, cap_fill; /* their capacities (kept between assemblies) */
     int ncell, nb[3];
+    int binned;        /* the grid is binned for the current positions */
+    int oom;           /* a binning ran out of memory */
     double lo[3], hs;  /* grid origin and cell size */
+    double F[9], rad;  /* F and search radius of the current positions */
     double *x;         /* [3 n_nodes] current positions */
     int *cur_f, *cur_i;/* [n_slaves] current pairing */
     double *cur_xi;    /* [2 n_slaves] */
@@ -3895,6 +4053,7 @@ static void jamfe__cwork_free(struct jamfe__cwork *c)
     if (!c) return;
     JAMFE_FREE(c->cell_start);
     JAMFE_FREE(c->cell_list);
+    JAMFE_FREE(c->cell_fill);
     JAMFE_FREE(c->x);
     JAMFE_FREE(c->cur_f);
     JAMFE_FREE(c->cur_i);
@@ -4077,25 +4236,17 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     return JAMFE_OK;
 }
 
-/* Current positions and the search grid of (facet, image) bounding boxes,
-   each grown by the search radius; cost linear in the number of facets. */
+/* Current positions and outward normals of the slaves' surfaces; the search
+   grid is binned later, on the first search that needs it (a slave whose
+   facet of the last iteration still holds it does not search). */
 static jamfe_result jamfe__contact_grid(jamfe_model *m, const jamfe_state *s, jamfe__cwork *c, double rad)
 {
-    int nn = m->mesh.n_nodes, n, f, im, k, pass, nim = m->copt.cell == JAMFE_CELL_MASTER ? 1 : 27;
-    double hi[3] = {-1e300, -1e300, -1e300}, F[9];
-    for (k = 0; k < 9; k++) F[k] = s->H[k] + (k % 4 == 0);
-    for (k = 0; k < 3; k++) c->lo[k] = 1e300;
+    int nn = m->mesh.n_nodes, n, f, k;
+    for (k = 0; k < 9; k++) c->F[k] = s->H[k] + (k % 4 == 0);
     for (n = 0; n < nn; n++) {
         double u[3];
         jamfe_node_u(m, s, n, u);
         for (k = 0; k < 3; k++) c->x[3 * (size_t)n + k] = m->mesh.X[3 * (size_t)n + k] + u[k];
-    }
-    for (k = 0; k < m->n_slaves; k++) {
-        const double *x = c->x + 3 * (size_t)m->slave[k];
-        for (n = 0; n < 3; n++) {
-            if (x[n] < c->lo[n]) c->lo[n] = x[n];
-            if (x[n] > hi[n]) hi[n] = x[n];
-        }
     }
     /* outward normals of the slaves' own surfaces (facet normals summed) */
     memset(c->ns, 0, sizeof(double) * 3 * (size_t)m->n_slaves);
@@ -4117,6 +4268,38 @@ static jamfe_result jamfe__contact_grid(jamfe_model *m, const jamfe_state *s, ja
         if (l > 0)
             for (n = 0; n < 3; n++) v[n] /= l;
     }
+    c->rad = rad;
+    c->binned = 0;
+    return JAMFE_OK;
+}
+
+/* Grow an int array to at least n entries (capacity kept between calls). */
+static int jamfe__grow_int(int **a, size_t *cap, size_t n)
+{
+    int *b;
+    if (n <= *cap) return 1;
+    b = (int *)JAMFE_REALLOC(*a, n * sizeof(int));
+    if (!b) return 0;
+    *a = b;
+    *cap = n;
+    return 1;
+}
+
+/* The search grid: each (facet, image) listed in the cells its bounding box,
+   grown by the search radius, overlaps; cost linear in the number of facets. */
+static jamfe_result jamfe__contact_bins(jamfe_model *m, jamfe__cwork *c)
+{
+    int f, im, k, n, pass, nim = m->copt.cell == JAMFE_CELL_MASTER ? 1 : 27;
+    double hi[3] = {-1e300, -1e300, -1e300}, rad = c->rad;
+    const double *F = c->F;
+    for (k = 0; k < 3; k++) c->lo[k] = 1e300;
+    for (k = 0; k < m->n_slaves; k++) {
+        const double *x = c->x + 3 * (size_t)m->slave[k];
+        for (n = 0; n < 3; n++) {
+            if (x[n] < c->lo[n]) c->lo[n] = x[n];
+            if (x[n] > hi[n]) hi[n] = x[n];
+        }
+    }
     c->hs = 2 * m->h_contact > rad ? 2 * m->h_contact : rad;
     c->ncell = 1;
     for (k = 0; k < 3; k++) {
@@ -4126,21 +4309,16 @@ static jamfe_result jamfe__contact_grid(jamfe_model *m, const jamfe_state *s, ja
         if (c->nb[k] > 512) c->nb[k] = 512;
         c->ncell *= c->nb[k];
     }
-    JAMFE_FREE(c->cell_start);
-    JAMFE_FREE(c->cell_list);
-    c->cell_start = (int *)jamfe__calloc((size_t)c->ncell + 1, sizeof(int));
-    c->cell_list = NULL;
-    if (!c->cell_start) return JAMFE_ERR_ALLOC;
+    if (!jamfe__grow_int(&c->cell_start, &c->cap_start, (size_t)c->ncell + 1) ||
+        !jamfe__grow_int(&c->cell_fill, &c->cap_fill, (size_t)c->ncell))
+        return JAMFE_ERR_ALLOC;
+    memset(c->cell_start, 0, sizeof(int) * ((size_t)c->ncell + 1));
+    memset(c->cell_fill, 0, sizeof(int) * (size_t)c->ncell);
     for (pass = 0; pass < 2; pass++) {
-        int *fill = NULL;
         if (pass == 1) {
             for (k = 0; k < c->ncell; k++) c->cell_start[k + 1] += c->cell_start[k];
-            c->cell_list = (int *)jamfe__calloc((size_t)c->cell_start[c->ncell] + 1, sizeof(int));
-            fill = (int *)jamfe__calloc((size_t)c->ncell, sizeof(int));
-            if (!c->cell_list || !fill) {
-                JAMFE_FREE(fill);
+            if (!jamfe__grow_int(&c->cell_list, &c->cap_list, (size_t)c->cell_start[c->ncell] + 1))
                 return JAMFE_ERR_ALLOC;
-            }
         }
         for (f = 0; f < m->n_facets; f++)
             for (im = 0; im < nim; im++) {
@@ -4166,11 +4344,11 @@ static jamfe_result jamfe__contact_grid(jamfe_model *m, const jamfe_state *s, ja
                         for (i = b0[0]; i <= b1[0]; i++) {
                             int cell = i + c->nb[0] * (j + c->nb[1] * l);
                             if (pass == 0) c->cell_start[cell + 1]++;
-                            else c->cell_list[c->cell_start[cell] + fill[cell]++] = 27 * f + img;
+                            else c->cell_list[c->cell_start[cell] + c->cell_fill[cell]++] = 27 * f + img;
                         }
             }
-        JAMFE_FREE(fill);
     }
+    c->binned = 1;
     return JAMFE_OK;
 }
 
@@ -4198,6 +4376,25 @@ static int jamfe__try_facet(const jamfe_model *m, const jamfe__cwork *c, const d
     int a, kk;
     if (img == 13 && m->facet_body[f] == c->sbody[k]) return 0; /* no self-contact in the master cell */
     jamfe__facet_x(m, c, F, f, img, x);
+    { /* cheap rejection: the facet's bounding box, grown by the tolerance
+         (points up to tol beyond its edges count), is no nearer than *best */
+        double lo[3], hi[3], ext = 0, d;
+        for (kk = 0; kk < 3; kk++) {
+            lo[kk] = hi[kk] = creal(x[0][kk]);
+            for (a = 1; a < 4; a++) {
+                if (creal(x[a][kk]) < lo[kk]) lo[kk] = creal(x[a][kk]);
+                if (creal(x[a][kk]) > hi[kk]) hi[kk] = creal(x[a][kk]);
+            }
+            if (hi[kk] - lo[kk] > ext) ext = hi[kk] - lo[kk];
+        }
+        ext *= 2 * tol + 1e-9;
+        for (kk = 0; kk < 3; kk++) {
+            d = p[kk] < lo[kk] - ext ? lo[kk] - ext - p[kk] : p[kk] > hi[kk] + ext ? p[kk] - hi[kk] - ext : 0.0;
+            dist += d * d;
+        }
+        if (!(dist < *best * *best)) return 0;
+        dist = 0;
+    }
     for (a = 0; a < 3; a++) pc[a] = p[a];
     if (!jamfe__project((const jamfe__cx(*)[3])x, pc, xi)) return 0;
     if (fabs(creal(xi[0])) > 1 + tol || fabs(creal(xi[1])) > 1 + tol) return 0;
@@ -4245,7 +4442,7 @@ static int jamfe__try_facet(const jamfe_model *m, const jamfe__cwork *c, const d
    within 2 % of its size beyond its edges, the hint is kept: switching
    facets back and forth at an edge between Newton iterations (a kink of
    the faceted surface) would make the iteration chatter. Returns 0 if none. */
-static int jamfe__closest(const jamfe_model *m, const jamfe__cwork *c, const double F[9], int k, const double p[3],
+static int jamfe__closest(jamfe_model *m, jamfe__cwork *c, const double F[9], int k, const double p[3],
                           double rad, int hint_f, int hint_i, int *fo, int *io, double xio[2])
 {
     int b[3], q, d, found = 0;
@@ -4254,6 +4451,10 @@ static int jamfe__closest(const jamfe_model *m, const jamfe__cwork *c, const dou
         *fo = hint_f;
         *io = hint_i;
         return 1;
+    }
+    if (!c->binned && jamfe__contact_bins(m, c) != JAMFE_OK) {
+        c->oom = 1;
+        return 0;
     }
     for (d = 0; d < 3; d++) {
         b[d] = (int)((p[d] - c->lo[d]) / c->hs);
@@ -4284,6 +4485,7 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
     for (k = 0; k < 9; k++) F[k] = s->H[k] + (k % 4 == 0);
     r = jamfe__contact_grid(m, s, c, rad);
     if (r != JAMFE_OK) return r;
+    c->oom = 0;
     cp.eps_n = m->eps_n;
     cp.mu = m->copt.mu;
     cp.s = m->s_slip;
@@ -4328,7 +4530,7 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
         }
         if (jamfe__scatter(m, nl, rn, (const double(*)[3])D, re, Ke, want_K, dH, need) != JAMFE_OK) overflow = 1;
     }
-    return overflow ? JAMFE_ERR_ARG : JAMFE_OK;
+    return c->oom ? JAMFE_ERR_ALLOC : overflow ? JAMFE_ERR_ARG : JAMFE_OK;
 }
 
 /* Commit the converged increment: move the anchors (return map) and keep

@@ -141,6 +141,7 @@ static void quadratic(void)
         if (on(&me, n, 0, 1)) jamfe_fix(&m, n, 0, 0.3);
     }
     o.log = log;
+    o.newton = JAMFE_NEWTON_FULL; /* a tangent at every iteration: the test of its consistency */
     jamfe_step_begin(&m, &s);
     th_eq_int("30% stretch in one increment: solve", jamfe_solve(&m, &s, &o, &st), JAMFE_OK);
     rewind(log);
