@@ -2845,8 +2845,10 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             /* contact switching floor: with contact, after 8 iterations a
                residual that has stopped falling below 1e-7 f_ref comes from
                slaves flipping between stick and slip or between facets at an
-               edge; the state is accepted and the floor reported */
-            if (m->n_slaves > 0 && it >= 8 && rn <= 1e-7 * fref && rn > 0.1 * rprev) {
+               edge; the state is accepted and the floor reported (after a
+               Newton step only: a step with kept factors contracts slowly
+               by design) */
+            if (m->n_slaves > 0 && it >= 8 && !chord && rn <= 1e-7 * fref && rn > 0.1 * rprev) {
                 if (st && rn / fref > st->worst_accepted) st->worst_accepted = rn / fref;
                 *iters = it;
                 return JAMFE_OK;

@@ -22,7 +22,7 @@
 #define EXIT_NO_CONVERGENCE 3
 
 typedef struct options {
-    const char *geometry, *cell, *friction, *out, *restart, *export_inp, *mesh_file;
+    const char *geometry, *cell, *friction, *newton, *out, *restart, *export_inp, *mesh_file;
     double R, E, nu, p, mu, delta, slip_tol, strain, t;
     int mesh, points, quiet, n_modes, modes[9], threads, threads_set; /* threads_set: OpenBLAS took it */
     double lattice[9], gap[3]; /* --mesh-file: lattice vectors (columns), gaps to close */
@@ -60,6 +60,8 @@ static const char *usage =
     "  --cell C         super (26 periodic images in the contact search) or master\n"
     "                   (default super)\n"
     "  --friction F     penalty (elastic slip) or exact (stick) (default penalty)\n"
+    "  --newton N       keep (reuse the last LU factorisation while it contracts the\n"
+    "                   residual) or full (factorise at every iteration) (default keep)\n"
     "  --slip-tol f     elastic slip tolerance, fraction of the element length, > 0\n"
     "                   (default 0.0005 = 0.05 %)\n"
     "  --mode M ...     one or more of xx xy xz yx yy yz zx zy zz, or all (default all)\n"
@@ -165,6 +167,7 @@ static int parse(int argc, char **argv, options *o)
     o->geometry = NULL;
     o->cell = "super";
     o->friction = "penalty";
+    o->newton = "keep";
     o->out = NULL;
     o->restart = NULL;
     o->export_inp = NULL;
@@ -228,6 +231,9 @@ static int parse(int argc, char **argv, options *o)
         } else if (!strcmp(a, "--friction")) {
             if (strcmp(v, "penalty") && strcmp(v, "exact")) return bad(a, v, "penalty or exact");
             o->friction = v;
+        } else if (!strcmp(a, "--newton")) {
+            if (strcmp(v, "keep") && strcmp(v, "full")) return bad(a, v, "keep or full");
+            o->newton = v;
         } else if (!strcmp(a, "--out")) {
             o->out = v;
         } else if (!strcmp(a, "--export-inp")) {
@@ -371,7 +377,7 @@ static void metadata(FILE *f, const options *o, const jamfe_model *m, const jamf
     num(f, " nu ", o->nu);
     num(f, " p ", o->p);
     num(f, " mu ", o->mu);
-    fprintf(f, "\n# cell %s friction %s", o->cell, o->friction);
+    fprintf(f, "\n# cell %s friction %s newton %s", o->cell, o->friction, o->newton);
     num(f, " slip-tol ", o->slip_tol);
     fprintf(f, "%s\n", strcmp(o->geometry, "block") ? "" : " (block: no contact, these three are not used)");
     if (m->n_slaves > 0) {
@@ -525,10 +531,12 @@ int main(int argc, char **argv)
     jamfe_model m;
     jamfe_state C, w;
     jamfe_solver_stats stc;
+    jamfe_solver_opts so = {0};
     jamfe_result r;
     sink k;
     int rc = parse(argc, argv, &o), i, anchor = 0;
     if (rc) return rc == PARSE_DONE ? 0 : rc;
+    so.newton = strcmp(o.newton, "full") ? JAMFE_NEWTON_KEEP : JAMFE_NEWTON_FULL;
     k.o = &o;
     k.t0 = now();
     o.threads_set = blas_threads(o.threads);
@@ -557,7 +565,7 @@ int main(int argc, char **argv)
         if (!o.quiet) fprintf(stderr, "jamfe: Step C state read from %s\n", o.restart);
     } else {
         if (!o.quiet) fprintf(stderr, "jamfe: %s, %d elements; Step C: p = %g\n", o.geometry, m.mesh.n_hex, o.p);
-        r = jamfe_pressurise(&m, &C, o.p, anchor, NULL, &stc);
+        r = jamfe_pressurise(&m, &C, o.p, anchor, &so, &stc);
     }
     if (r == JAMFE_OK && !o.quiet && !o.restart)
         fprintf(stderr, "jamfe: Step C done: F^h = diag(%.9g, %.9g, %.9g), %d increments, %d iterations\n", C.Fh[0],
@@ -624,7 +632,7 @@ int main(int argc, char **argv)
             metadata(k.csv, &o, &m, &C, argc, argv, &stc);
         }
         if (!o.quiet) fprintf(stderr, "jamfe: mode %s to %g in %d points\n", jamfe_mode_name(o.modes[i]), o.strain, o.points);
-        r = jamfe_run_mode(&m, &C, o.modes[i], o.strain, o.points, NULL, row, &k, &w);
+        r = jamfe_run_mode(&m, &C, o.modes[i], o.strain, o.points, &so, row, &k, &w);
         if (r != JAMFE_OK) {
             fprintf(stderr, "jamfe: %s\n", m.msg);
             rc = r == JAMFE_ERR_IO ? 1 : EXIT_NO_CONVERGENCE;

@@ -197,6 +197,7 @@ void test_cli(void)
         {"--geometry block --mode xw", "--mode"},
         {"--geometry block --cell both", "--cell"},
         {"--geometry block --friction none", "--friction"},
+        {"--geometry block --newton chord", "--newton"},
         {"--geometry cube", "--geometry"},
         {"--geometry block --bogus 1", "unknown option"},
         {"--geometry block --E", "missing value"},

@@ -134,6 +134,22 @@ void test_linalg(void)
         snprintf(name, sizeof name, "banded%s solution equals dense LU (max rel. diff)",
                  nb ? " + 9-wide bordered" : "");
         th_le(name, max_rel_diff(x2, x1, NV + nb), 1e-12);
+        {   /* kept factors: a second right-hand side through _resolve equals a fresh _solve */
+            double y1[NV + NB], y2[NV + NB];
+            for (i = 0; i < NV + nb; i++) y1[i] = y2[i] = th_rand(&seed);
+            th_eq_int("banded resolve with the kept factors", jamfe_linsys_resolve(&band, y1), JAMFE_OK);
+            fill(&band, &p, nb);
+            jamfe_linsys_solve(&band, y2);
+            snprintf(name, sizeof name, "banded%s resolve = factor + solve (max rel. diff)", nb ? " + border" : "");
+            th_le(name, max_rel_diff(y1, y2, NV + nb), 0.0);
+            for (i = 0; i < NV + nb; i++) y1[i] = y2[i] = th_rand(&seed);
+            jamfe_linsys_resolve(&dense, y1);
+            fill(&dense, &p, nb);
+            jamfe_linsys_solve(&dense, y2);
+            th_le("dense resolve = factor + solve (max rel. diff)", max_rel_diff(y1, y2, NV + nb), 0.0);
+            jamfe_linsys_zero(&dense);
+            th_eq_int("resolve after zero (no factors): refused", jamfe_linsys_resolve(&dense, y1), JAMFE_ERR_ARG);
+        }
         jamfe_linsys_free(&dense);
         jamfe_linsys_free(&band);
     }

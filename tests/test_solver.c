@@ -257,10 +257,69 @@ static void cutbacks(void)
     jamfe_mesh_free(&me);
 }
 
+/* Kept factorisations against full Newton on the layered RVE (mesh 2),
+   sheared in xy through the onset of sliding: the same points to the
+   solver tolerance, with far fewer factorisations, and the log says which
+   steps used kept factors. */
+static void keep_vs_full(void)
+{
+    jamfe_material mat = {2e9, 0.42};
+    jamfe_rve_opts ro = {0};
+    jamfe_contact_opts co = {0};
+    jamfe_model m;
+    jamfe_state C, w;
+    jamfe_solver_stats st[2];
+    double P[2][10][9], diff = 0;
+    int anchor, nw, k, i, kept_logged = 0;
+    ro.geometry = JAMFE_RVE_LAYERS;
+    ro.t = 1e-3;
+    ro.mesh = 2;
+    co.mu = 0.6;
+    th_eq_int("layers mesh 2: model", jamfe_rve_model(&m, &ro, &mat, &co, 101e3, NULL, &anchor), JAMFE_OK);
+    jamfe_state_init(&C, &m);
+    jamfe_state_init(&w, &m);
+    th_eq_int("layers mesh 2: Step C", jamfe_pressurise(&m, &C, 101e3, anchor, NULL, NULL), JAMFE_OK);
+    for (nw = 0; nw < 2; nw++) {
+        jamfe_solver_opts o = {0};
+        FILE *log = nw == 0 ? tmpfile() : NULL;
+        o.newton = nw == 0 ? JAMFE_NEWTON_KEEP : JAMFE_NEWTON_FULL;
+        o.dlam_max = 0.1;
+        o.log = log;
+        memset(&st[nw], 0, sizeof st[nw]);
+        jamfe_state_copy(&w, &C);
+        jamfe_mode_begin(&m, &w, 1, 2e-3);
+        for (k = 0, i = 0; k < 10; k++) {
+            i += jamfe_solve_to(&m, &w, 0.1 * (k + 1), &o, &st[nw]) == JAMFE_OK;
+            jamfe_homogenised_stress(&m, &w, P[nw][k]);
+        }
+        th_eq_int(nw ? "xy, full Newton: points converged" : "xy, kept factors: points converged", i, 10);
+        if (log) {
+            char line[256];
+            rewind(log);
+            while (fgets(line, sizeof line, log))
+                if (strstr(line, "(kept LU)")) kept_logged++;
+            fclose(log);
+        }
+    }
+    for (k = 0; k < 10; k++)
+        for (i = 0; i < 9; i++) diff = fmax(diff, fabs(P[0][k][i] - P[1][k][i]) / (0.6 * 101e3));
+    th_le("kept factors = full Newton, every point and component (max |ds| / mu p)", diff, 1e-8);
+    th_check(st[0].n_factor * 3 <= st[1].n_factor && st[0].n_resolve > 0,
+             "kept factors: a third of full Newton's factorisations or fewer", "%d (and %d kept solves) against %d",
+             st[0].n_factor, st[0].n_resolve, st[1].n_factor);
+    th_check(kept_logged == st[0].n_resolve, "the log marks each step made with kept factors", "%d marked, %d made",
+             kept_logged, st[0].n_resolve);
+    th_eq_int("full Newton makes no kept solves", st[1].n_resolve, 0);
+    jamfe_state_free(&C);
+    jamfe_state_free(&w);
+    jamfe_model_free(&m);
+}
+
 void test_solver(void)
 {
     uniaxial();
     locking();
     quadratic();
     cutbacks();
+    keep_vs_full();
 }
