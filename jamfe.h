@@ -1958,6 +1958,9 @@ typedef struct jamfe__work {
     double fH[9];     /* internal force conjugate to H */
     double *dup;      /* [3*n_nodes] prescribed increments (predictor) */
     double *ubak;     /* [3*n_nodes] state backup for cutbacks */
+    double *v, vH[9];   /* KEEP predictor: [3*n_nodes], [9] change of u, H over the last */
+    double v_dl, v_lambda; /* increment, of size v_dl, ending at v_lambda in the state */
+    const jamfe_state *v_state; /* v_state (NULL: none) */
     void *contact;    /* contact workspace ([S13]) */
 } jamfe__work;
 
@@ -1975,6 +1978,7 @@ static void jamfe__work_free(jamfe__work *w)
     JAMFE_FREE(w->fint);
     JAMFE_FREE(w->dup);
     JAMFE_FREE(w->ubak);
+    JAMFE_FREE(w->v);
     JAMFE_FREE(w);
 }
 
@@ -2053,7 +2057,8 @@ JAMFE_API jamfe_result jamfe_model_init(jamfe_model *m, const jamfe_mesh *mesh,
     w->fint = (double *)jamfe__calloc(3 * nn, sizeof(double));
     w->dup = (double *)jamfe__calloc(3 * nn, sizeof(double));
     w->ubak = (double *)jamfe__calloc(3 * nn, sizeof(double));
-    if (!w->eq || !w->fint || !w->dup || !w->ubak) goto oom;
+    w->v = (double *)jamfe__calloc(3 * nn, sizeof(double));
+    if (!w->eq || !w->fint || !w->dup || !w->ubak || !w->v) goto oom;
     w->dirty = 1;
     /* reference volume and characteristic length */
     for (e = 0; e < mesh->n_hex; e++) {
@@ -2261,6 +2266,7 @@ JAMFE_API void jamfe_step_begin(jamfe_model *m, jamfe_state *s)
     if (m->work) { /* a new step: the solver keeps nothing from the last one ([S9], KEEP) */
         jamfe__work *w = (jamfe__work *)m->work;
         w->ls.factored = w->K_end = w->keep_wait = w->keep_backoff = 0;
+        w->v_state = NULL;
     }
 }
 
@@ -2313,7 +2319,7 @@ static int jamfe__band(jamfe_model *m, const int *order, const int *ecount, int 
 
 /* JAMFE_LINSOLVE_AUTO for neq band unknowns of half-bandwidth bw and nb
    border unknowns, given the flops of the last UMFPACK factorisation of
-   this numbering (sparse_flops, 0: none yet). With UMFPACK compiled in and
+   these node unknowns (sparse_flops, 0: none yet). With UMFPACK compiled in and
    beyond tiny systems: sparse until measured, then while it costs less
    than JAMFE__SPARSE_RATE of the LAPACK estimate. Otherwise the LAPACK path
    of fewer flops (dense up to 4000 unknowns). */
@@ -2340,7 +2346,8 @@ static jamfe_result jamfe__number(jamfe_model *m, const jamfe_solver_opts *o)
     int *xadj = NULL, *adj = NULL, *ecount = NULL, *eadj = NULL, *mark = NULL, *order = NULL;
     int kind = o->linsolver;
     jamfe_result r = JAMFE_ERR_ALLOC;
-    w->K_end = w->keep_wait = w->keep_backoff = 0; /* a new system: no tangent held */
+    w->K_end = w->keep_wait = w->keep_backoff = 0; /* a new system: no tangent held, */
+    w->v_state = NULL;                             /* no last increment */
     ecount = (int *)jamfe__calloc((size_t)nn + 1, sizeof(int));
     mark = (int *)jamfe__calloc((size_t)nn, sizeof(int));
     xadj = (int *)jamfe__calloc((size_t)nn + 1, sizeof(int));
@@ -2402,13 +2409,16 @@ static jamfe_result jamfe__number(jamfe_model *m, const jamfe_solver_opts *o)
         if (bw_rcm < bw_nat) bw = jamfe__band(m, order, ecount, &neq);
     }
     for (i = 0; i < 9; i++) w->heq[i] = m->H_fixed[i] ? -1 : nb++;
+    /* a new step of the same mesh (the same node unknowns; only F's border
+       and the prescribed components differ) keeps AUTO's measurement of
+       the sparse factorisation */
+    if (neq != w->n_eq || w->req_kind != o->linsolver) w->sparse_flops = 0;
     w->n_eq = neq;
     w->nb = nb;
     w->kl = w->ku = bw;
-    if (kind == JAMFE_LINSOLVE_AUTO) kind = jamfe__auto_kind(neq, nb, bw, 0);
+    if (kind == JAMFE_LINSOLVE_AUTO) kind = jamfe__auto_kind(neq, nb, bw, w->sparse_flops);
     w->req_kind = o->linsolver;
     w->kind = kind;
-    w->sparse_flops = 0;
     JAMFE_FREE(w->R);
     JAMFE_FREE(w->dx);
     jamfe_linsys_free(&w->ls);
@@ -2749,12 +2759,13 @@ static jamfe_result jamfe__factor(jamfe_model *m, const jamfe_solver_opts *o, ja
    the very first factorisation. */
 static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lambda,
                                      const jamfe_solver_opts *o, jamfe_solver_stats *st,
-                                     int inc, int *iters, char *why, size_t wl)
+                                     int inc, int *iters, char *why, size_t wl, int extrapolate)
 {
     jamfe__work *w = (jamfe__work *)m->work;
     int nn = m->mesh.n_nodes, nt = w->n_eq + w->nb, c, k, it, bad = -1;
     double dH[9], Hn[9], r0 = 0.0, dnorm = 0.0, t, rprev = 1e300, rlast = 1e300, rprev_step = 1e300;
     int chord = 0, n_chord = 0; /* the last correction came from kept factors; their number */
+    int newton_rest = 0;        /* kept factors failed near the solution: Newton from here */
     jamfe_result res;
     for (c = 0; c < 3 * nn; c++) {
         w->dup[c] = m->fixed[c] ? m->u0[c] + lambda * (m->u_end[c] - m->u0[c]) - s->u[c] : 0.0;
@@ -2775,7 +2786,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
         double rn, fref, uref, fe = 0.0, fp = 0.0;
         /* KEEP: the tangent is assembled only when there are no factors to
            reuse, or (below) when the last step with them did not contract */
-        int want_K = it < o->max_iter && (o->newton == JAMFE_NEWTON_FULL || !w->ls.factored);
+        int want_K = it < o->max_iter && (o->newton == JAMFE_NEWTON_FULL || newton_rest || !w->ls.factored);
         /* the predictor: with a fresh tangent, its linear part K_fp du_p is
            assembled at u_n (element by element, below); with kept factors
            the prescribed increments are applied first and the residual at
@@ -2783,8 +2794,12 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
            first correction (no element tangents needed) */
         int linear_pred = it == 0 && want_K;
         if (it == 0 && !linear_pred) {
-            for (c = 0; c < 3 * nn; c++) s->u[c] += w->dup[c];
-            for (k = 0; k < 9; k++) s->H[k] += dH[k];
+            /* and the free unknowns continue along the last increment, scaled
+               to this one (a predictor only: the test of convergence is the
+               same) */
+            double a = extrapolate && w->v_state == s && w->v_lambda == s->lambda ? (lambda - s->lambda) / w->v_dl : 0.0;
+            for (c = 0; c < 3 * nn; c++) s->u[c] += m->fixed[c] ? w->dup[c] : a * w->v[c];
+            for (k = 0; k < 9; k++) s->H[k] += m->H_fixed[k] ? dH[k] : a * w->vH[k];
         }
         t = jamfe__now(o);
         res = jamfe__assemble(m, s, want_K, linear_pred ? dH : NULL, NULL, &bad);
@@ -2864,10 +2879,27 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             if (!want_K && (rn > 0.25 * rprev_step || ++n_chord > 8)) {
                 /* the kept factors no longer contract the residual (the
                    contact statuses changed, or the state moved too far), or
-                   too slowly: jamfe_solve_to repeats the increment with full
-                   Newton from its start (from here, the iterates may be lost) */
-                snprintf(why, wl, "the kept factorisation did not contract the residual at iteration %d", it);
-                return JAMFE_ERR_CONVERGENCE;
+                   too slowly. Near the solution (|R| <= 1e-6 f_ref: facets
+                   switching at an edge, a stiffer state) the tangent here
+                   finishes the increment; farther off, the iterates may be
+                   lost, and jamfe_solve_to repeats the increment with full
+                   Newton from its start */
+                if (rn > 1e-6 * fref) {
+                    snprintf(why, wl, "the kept factorisation did not contract the residual at iteration %d", it);
+                    return JAMFE_ERR_CONVERGENCE;
+                }
+                want_K = newton_rest = 1;
+                t = jamfe__now(o);
+                res = jamfe__assemble(m, s, 1, NULL, NULL, &bad); /* same state: the same residual */
+                if (st) {
+                    st->t_assembly += jamfe__now(o) - t;
+                    st->n_assembly++;
+                }
+                if (res != JAMFE_OK) {
+                    snprintf(why, wl, "element %d %s", bad, jamfe_result_string(res));
+                    return res;
+                }
+                w->K_end = 1;
             }
         }
         rprev_step = rn;
@@ -2921,7 +2953,8 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     jamfe_solver_stats *st = stats ? stats : &dummy;
     size_t n3 = 3 * (size_t)m->mesh.n_nodes;
     double t0, Hb[9], Pb[9], *fb;
-    int steps = 0, newton;
+    int steps = 0, newton, k;
+    size_t c;
     jamfe_result r = JAMFE_OK;
     char why[200];
     jamfe__defaults(opts, &o);
@@ -2966,7 +2999,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             w->keep_wait--;
             o.newton = JAMFE_NEWTON_FULL;
         }
-        r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &its, why, sizeof why);
+        r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &its, why, sizeof why, 1);
         if (r != JAMFE_OK && o.newton == JAMFE_NEWTON_KEEP &&
             (r == JAMFE_ERR_CONVERGENCE || r == JAMFE_ERR_SINGULAR || r == JAMFE_ERR_INVERTED)) {
             /* kept factors can lead the iterates where full Newton would not
@@ -2981,7 +3014,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             w->keep_backoff = w->keep_backoff > 0 ? (w->keep_backoff < 32 ? 2 * w->keep_backoff : 32) : 1;
             w->keep_wait = w->keep_backoff;
             o.newton = JAMFE_NEWTON_FULL;
-            r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &its, why, sizeof why);
+            r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &its, why, sizeof why, 0);
         } else if (r == JAMFE_OK && o.newton == JAMFE_NEWTON_KEEP) {
             w->keep_backoff = 0;
         }
@@ -2994,7 +3027,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             int aug, it2 = 0;
             for (aug = 0; aug < 40 && r == JAMFE_OK; aug++) {
                 if (jamfe__contact_augment(m, s) <= 1e-4 * m->s_slip) break;
-                r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &it2, why, sizeof why);
+                r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &it2, why, sizeof why, 0);
                 its += it2;
             }
             if (r == JAMFE_OK && aug == 40) {
@@ -3003,6 +3036,11 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             }
         }
         if (r == JAMFE_OK) {
+            for (c = 0; c < n3; c++) w->v[c] = s->u[c] - w->ubak[c];
+            for (k = 0; k < 9; k++) w->vH[k] = s->H[k] - Hb[k];
+            w->v_dl = target - s->lambda;
+            w->v_lambda = target;
+            w->v_state = s;
             s->lambda = target;
             st->increments++;
             jamfe__contact_commit(m, s); /* friction history: the return map's anchors */
@@ -3029,6 +3067,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
         }
         st->cutbacks++;
         w->ls.factored = w->K_end = 0; /* factors of a state that failed: the retry starts from its tangent */
+        w->v_state = NULL;             /* and from u_n */
         if (o.log) fprintf(o.log, "  cutback at lambda %.9g (increment %.3g): %s\n", s->lambda, dl, why);
         s->dlambda = 0.25 * dl;
         if (s->dlambda < o.dlam_min) {
