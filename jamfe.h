@@ -2411,8 +2411,9 @@ static jamfe_result jamfe__number(jamfe_model *m, const jamfe_solver_opts *o)
     for (i = 0; i < 9; i++) w->heq[i] = m->H_fixed[i] ? -1 : nb++;
     /* a new step of the same mesh (the same node unknowns; only F's border
        and the prescribed components differ) keeps AUTO's measurement of
-       the sparse factorisation */
+       the sparse factorisation and the band the contact couplings needed */
     if (neq != w->n_eq || w->req_kind != o->linsolver) w->sparse_flops = 0;
+    else if (w->kl > bw) bw = w->kl;
     w->n_eq = neq;
     w->nb = nb;
     w->kl = w->ku = bw;
