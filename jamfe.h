@@ -2727,6 +2727,14 @@ JAMFE_API jamfe_result jamfe_check_tangent(jamfe_model *m, const jamfe_state *s,
    A failed increment (iteration limit, inverted element, non-finite
    residual) is restored and retried at a quarter of the size; easy
    increments (<= 4 iterations) let the next grow by 1.5.
+   JAMFE_NEWTON_KEEP (the default; docs/theory.md 6.4) keeps the last LU,
+   across increments too (a chord iteration), from a predictor that
+   continues the last increment, while each step cuts |R| by 4 (at most 8
+   such steps; after one, rtol/1000 is asked, as a chord step lands just
+   below the tolerance where a Newton step lands far below). When kept
+   factors stop contracting, Newton takes over near the solution
+   (|R| <= 1e-6 f_ref); farther off the increment is repeated with full
+   Newton, and the next 1, 2, 4 ... 32 increments use it too.
    ======================================================================== */
 static double jamfe__now(const jamfe_solver_opts *o)
 {

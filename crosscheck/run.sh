@@ -9,7 +9,7 @@
 #
 # Environment: MESH (elements per t, default 2), POINTS (increments per mode,
 # default 10), STRAIN (default 0.002), ELEMENT (C3D8 or C3D8I, default C3D8),
-# OUT (work directory, default build/crosscheck).
+# OUT (work directory, default build/crosscheck), MODES (default "xy xz yy").
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
@@ -18,6 +18,7 @@ POINTS=${POINTS:-10}
 STRAIN=${STRAIN:-0.002}
 ELEMENT=${ELEMENT:-C3D8}
 OUT=${OUT:-$root/build/crosscheck}
+MODES=${MODES:-xy xz yy}
 
 if ! command -v ccx >/dev/null 2>&1; then
     if [ "$(id -u)" = 0 ]; then
@@ -42,17 +43,20 @@ jamfe="$root/build/jamfe"
 mkdir -p "$OUT"
 export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1
 
-now() { python3 -c 'import time; print("%.3f" % time.time())'; }
+# wall clock in seconds (GNU date: a python3 start-up, 0.45 s here, would be
+# counted in the interval it closes)
+now() { date +%s.%N; }
 
 echo "crosscheck: layers RVE, --mesh $MESH, $POINTS increments per mode, CalculiX $ELEMENT (jamfe C3D8H)"
 status=0
 # mode and its strain: xy (interlayer sliding: yield at mu p), xz (in-plane
 # shear, elastic), yy (compression across the layers)
-for spec in "xy $STRAIN" "xz $STRAIN" "yy -$STRAIN"; do
-    set -- $spec
-    mode=$1
-    a=$2
-    a=$(echo "$a" | sed 's/^--//')   # -(-x) = x
+for mode in $MODES; do
+    case $mode in
+        xy | xz) a=$STRAIN ;;
+        yy) a=$(echo "-$STRAIN" | sed 's/^--//') ;;   # -(-x) = x
+        *) echo "crosscheck: MODES takes xy, xz, yy (got $mode)" >&2; exit 1 ;;
+    esac
     deck="$OUT/layers_$mode"
     rm -f "$deck.dat" "$deck.sta"
     JAMFE_INP_ELEMENT=$ELEMENT "$jamfe" --geometry layers --mesh "$MESH" --mode "$mode" --strain "$a" \
@@ -63,8 +67,8 @@ for spec in "xy $STRAIN" "xz $STRAIN" "yy -$STRAIN"; do
     nice -n 10 "$jamfe" --geometry layers --mesh "$MESH" --mode "$mode" --strain "$a" --points "$POINTS" \
         --quiet >"$deck.csv"
     t2=$(now)
-    tc=$(python3 -c "print('%.2f' % ($t1 - $t0))")
-    tj=$(python3 -c "print('%.2f' % ($t2 - $t1))")
+    tc=$(awk "BEGIN { printf \"%.2f\", $t1 - $t0 }")
+    tj=$(awk "BEGIN { printf \"%.2f\", $t2 - $t1 }")
     echo
     echo "mode $mode, F^d - 1 to $a (deck $deck.inp):"
     if grep -q "ERROR" "$deck.log"; then
