@@ -2787,9 +2787,10 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
     }
     *iters = 0;
     jamfe__contact_reset_hints(m); /* facet hints live within one increment: reproducible */
-    if (o->newton == JAMFE_NEWTON_FULL) w->ls.factored = 0;
-    else if (!w->ls.factored && w->K_end && jamfe__factor(m, o, st) != JAMFE_OK)
-        w->ls.factored = 0; /* the tangent left by the last converged increment, not yet factorised */
+    /* KEEP: the tangent the last converged increment assembled at its end,
+       not yet factorised (a failure leaves no factors: assembled below) */
+    if (o->newton == JAMFE_NEWTON_FULL || (!w->ls.factored && w->K_end && jamfe__factor(m, o, st) != JAMFE_OK))
+        w->ls.factored = 0;
     w->K_end = 0;
     for (it = 0;; it++) {
         double rn, fref, uref, fe = 0.0, fp = 0.0;
