@@ -2319,7 +2319,7 @@ static int jamfe__band(jamfe_model *m, const int *order, const int *ecount, int 
 
 /* JAMFE_LINSOLVE_AUTO for neq band unknowns of half-bandwidth bw and nb
    border unknowns, given the flops of the last UMFPACK factorisation of
-   these node unknowns (sparse_flops, 0: none yet). With UMFPACK compiled in and
+   this numbering (sparse_flops, 0: none yet). With UMFPACK compiled in and
    beyond tiny systems: sparse until measured, then while it costs less
    than JAMFE__SPARSE_RATE of the LAPACK estimate. Otherwise the LAPACK path
    of fewer flops (dense up to 4000 unknowns). */
@@ -2409,15 +2409,14 @@ static jamfe_result jamfe__number(jamfe_model *m, const jamfe_solver_opts *o)
         if (bw_rcm < bw_nat) bw = jamfe__band(m, order, ecount, &neq);
     }
     for (i = 0; i < 9; i++) w->heq[i] = m->H_fixed[i] ? -1 : nb++;
-    /* a new step of the same mesh (the same node unknowns; only F's border
-       and the prescribed components differ) keeps AUTO's measurement of
-       the sparse factorisation and the band the contact couplings needed */
-    if (neq != w->n_eq || w->req_kind != o->linsolver) w->sparse_flops = 0;
-    else if (w->kl > bw) bw = w->kl;
+    /* each numbering starts afresh (no sparse measurement, the element band):
+       a step's result must not depend on the steps run before it in this
+       process (a restart file gives the same rows bit for bit) */
+    w->sparse_flops = 0;
     w->n_eq = neq;
     w->nb = nb;
     w->kl = w->ku = bw;
-    if (kind == JAMFE_LINSOLVE_AUTO) kind = jamfe__auto_kind(neq, nb, bw, w->sparse_flops);
+    if (kind == JAMFE_LINSOLVE_AUTO) kind = jamfe__auto_kind(neq, nb, bw, 0);
     w->req_kind = o->linsolver;
     w->kind = kind;
     JAMFE_FREE(w->R);

@@ -278,6 +278,14 @@ void test_cli(void)
             th_check(rc2 == 0 && !strcmp(out, again) && strstr(out, "# BLAS threads 1"),
                      "cli: the same bytes with OPENBLAS_NUM_THREADS=2 in the environment", "exit %d", rc2);
         }
+        { /* a mode's rows do not depend on the modes run before it (the solver keeps
+             factorisations within a step, never across: jamfe_step_begin) */
+            const char *x = strstr(out, "zz,0.0005,"); /* to the end: the zz rows (run() joins them) */
+            rc2 = run("--geometry square --R 0.5 --mesh 2 --mode zz --strain 0.002 --points 4 --quiet", again,
+                      sizeof again);
+            th_check(rc2 == 0 && x && strstr(again, x) != NULL,
+                     "cli: zz after xy gives the rows of zz alone, bit for bit", "exit %d", rc2);
+        }
     }
     mesh_file(out, sizeof out);
     {   /* --restart: Step D from the saved Step C state gives the same rows */
