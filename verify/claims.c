@@ -38,10 +38,11 @@ static const double E = 2e9, NU = 0.42, T = 1e-3, P = 101e3, MU = 0.6;
 
 enum { MAXP = 64 };
 
-/* The solver of every run: the library's default, Newton with kept
-   factorisations; VERIFY_NEWTON=full runs full Newton, the reference. The
-   two give the same 74 PASS; the measured values agree to 3e-5 (square R = 0
-   yx yield) and better elsewhere (docs/theory.md 6.4). */
+/* The solver of every run: full Newton, the reference. VERIFY_NEWTON=keep
+   runs the library's default, Newton with kept factorisations: the same
+   claims to 1e-6 except where a rounding-decided branch (docs/theory.md
+   13.5) puts one point of square R = 0 in yx on the other branch, and that
+   yield fit fails. */
 static jamfe_solver_opts SOLVER;
 
 static double now(void)
@@ -805,9 +806,10 @@ static int write_reports(double elapsed, int quick)
                "result is seen; tolerances are justified by the studies below.\n\n",
             quick ? " --quick" : "", JAMFE_VERSION_STRING, elapsed,
             SOLVER.newton == JAMFE_NEWTON_KEEP
-                ? "Newton with kept factorisations, the library's default (VERIFY_NEWTON=full runs full Newton, the "
-                  "reference: the same results, the measured values within 3e-5)"
-                : "full Newton, a tangent at every iteration (VERIFY_NEWTON=full; the default keeps factorisations)");
+                ? "Newton with kept factorisations, the library's default (VERIFY_NEWTON=keep; docs/theory.md 13.5 "
+                  "says which claim that changes)"
+                : "full Newton, a tangent at every iteration (the reference; VERIFY_NEWTON=keep runs the library's "
+                  "default, which keeps factorisations: docs/theory.md 13.5 says which claim that changes)");
     fprintf(f, "**%d claims: %d PASS, %d FAIL.**\n\n", n_claims, n_claims - fails, fails);
     fprintf(f, "| claim | paper | exact | measured | error | tol | result | fit window | note |\n");
     fprintf(f, "|---|---|---|---|---|---|---|---|---|\n");
@@ -841,7 +843,7 @@ int main(int argc, char **argv)
     int quick = argc > 1 && !strcmp(argv[1], "--quick"), fails;
     const char *nw = getenv("VERIFY_NEWTON");
     t_start = now();
-    SOLVER.newton = nw && !strcmp(nw, "full") ? JAMFE_NEWTON_FULL : JAMFE_NEWTON_KEEP;
+    SOLVER.newton = nw && !strcmp(nw, "keep") ? JAMFE_NEWTON_KEEP : JAMFE_NEWTON_FULL;
     printf("jamfe %s: the paper's claims (spec section 6)%s; Newton %s\n", JAMFE_VERSION_STRING,
            quick ? ", layers only" : "", SOLVER.newton == JAMFE_NEWTON_KEEP ? "keep" : "full");
     claims_layers();
