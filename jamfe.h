@@ -472,6 +472,8 @@ typedef struct jamfe_solver_stats {
     int kind_end, kl_end;              /* solver and half-band at the end (contact couplings widen
                                           the band; AUTO may move to dense, or off the sparse path) */
     double t_assembly, t_factor_solve, t_total;  /* seconds */
+    double t_contact;                  /* of t_assembly: contact search, forces and tangent ([S13]) */
+    long nnz;                          /* nonzero entries of the last matrix factorised (border included) */
     double flops;                      /* factorisation flops (sum) */
     double last_residual;              /* relative force residual at the end */
     double worst_accepted;             /* largest |R|/f_ref accepted at a floor (see [S9]) */
@@ -1947,6 +1949,8 @@ typedef struct jamfe__work {
     int n_eq, nb, kind, kl, ku, dirty;
     int req_kind;     /* the solver kind the numbering was made for */
     int K_end;        /* w->ls holds the tangent (unfactorised) at the last converged state */
+    double (*clock)(void); /* the solver's clock (NULL: clock()), for t_contact */
+    double t_contact; /* seconds in contact assembly, accumulated over the model's life */
     int keep_wait, keep_backoff; /* JAMFE_NEWTON_KEEP: increments left in full Newton, and their
                                     number after the next failure of kept factors ([S9]) */
     double sparse_flops; /* AUTO: flops of the last sparse factorisation (0: none yet) */
@@ -2598,7 +2602,9 @@ static jamfe_result jamfe__assemble(jamfe_model *m, const jamfe_state *s, int wa
                 return JAMFE_ERR_ARG;
         }
         if (m->n_slaves > 0) {
+            double t0 = w->clock ? w->clock() : (double)clock() / CLOCKS_PER_SEC;
             r = jamfe__contact_assemble(m, s, want_K, dH, &W, &need);
+            w->t_contact += (w->clock ? w->clock() : (double)clock() / CLOCKS_PER_SEC) - t0;
             if (r == JAMFE_ERR_ALLOC || (r != JAMFE_OK && need < 0)) return r;
         }
         if (need < 0) break;
@@ -2748,16 +2754,37 @@ static double jamfe__norm(const double *v, int n)
     return sqrt(s);
 }
 
+/* Nonzero entries of an assembled (not yet factorised) dense or banded
+   system, border included; the sparse path counts its compressed columns. */
+static long jamfe__nnz(const jamfe_linsys *ls)
+{
+    size_t i, n = (size_t)ls->n, nb = (size_t)ls->nb, len;
+    long c = 0;
+    int j, d;
+    if (ls->kind == JAMFE_LINSOLVE_DENSE) {
+        len = (n + nb) * (n + nb);
+        for (i = 0; i < len; i++) c += ls->a[i] != 0.0;
+        return c;
+    }
+    for (j = 0; j < ls->n; j++) /* the band: rows kl .. 2 kl + ku of each column */
+        for (d = ls->kl; d < ls->ldab; d++) c += ls->a[(size_t)j * (size_t)ls->ldab + (size_t)d] != 0.0;
+    for (i = 0; i < n * nb; i++) c += (ls->B[i] != 0.0) + (ls->C[i] != 0.0);
+    for (i = 0; i < nb * nb; i++) c += ls->D[i] != 0.0;
+    return c;
+}
+
 /* Factorise the assembled tangent, timed and counted. */
 static jamfe_result jamfe__factor(jamfe_model *m, const jamfe_solver_opts *o, jamfe_solver_stats *st)
 {
     jamfe__work *w = (jamfe__work *)m->work;
     double t = jamfe__now(o);
+    long nnz = w->ls.kind == JAMFE_LINSOLVE_SPARSE ? 0 : jamfe__nnz(&w->ls);
     jamfe_result r = jamfe_linsys_factor(&w->ls);
     if (st) {
         st->t_factor_solve += jamfe__now(o) - t;
         st->flops += w->ls.flops;
         st->n_factor++;
+        st->nnz = w->ls.kind == JAMFE_LINSOLVE_SPARSE && w->ls.Ap ? (long)w->ls.Ap[w->ls.n + w->ls.nb] : nnz;
     }
     return r;
 }
@@ -2961,7 +2988,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     jamfe_solver_stats dummy = {0};
     jamfe_solver_stats *st = stats ? stats : &dummy;
     size_t n3 = 3 * (size_t)m->mesh.n_nodes;
-    double t0, Hb[9], Pb[9], *fb;
+    double t0, tc0, Hb[9], Pb[9], *fb;
     int steps = 0, newton, k;
     size_t c;
     jamfe_result r = JAMFE_OK;
@@ -2969,6 +2996,8 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     jamfe__defaults(opts, &o);
     newton = o.newton;
     t0 = jamfe__now(&o);
+    w->clock = o.clock;
+    tc0 = w->t_contact;
     if (!(lambda_end <= 1.0) || !(lambda_end >= s->lambda))
         return jamfe__fail(m, JAMFE_ERR_ARG, "lambda_end %g outside [lambda = %g, 1]", lambda_end, s->lambda);
     if (w->dirty || w->req_kind != o.linsolver) {
@@ -3089,6 +3118,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     }
     JAMFE_FREE(fb);
     st->t_total += jamfe__now(&o) - t0;
+    st->t_contact += w->t_contact - tc0;
     st->kind_end = w->kind; /* contact may have widened the band or AUTO changed the solver */
     st->kl_end = w->kl;
     return r;

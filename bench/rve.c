@@ -13,7 +13,8 @@
    with kept factorisations (JAMFE_NEWTON_KEEP, the default) and with full
    Newton; then the layers in xy to 0.01 in 100 points, the CalculiX
    comparison of crosscheck/ (fac: factorisations, res: solves with kept
-   factors, in Step D). */
+   factors, in Step D; nnz: nonzeros of the last matrix factorised; cnt s:
+   the contact part of asm s). */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -77,11 +78,12 @@ static void row(int geometry, double R, int mesh, const char *name, int mode, in
     } else
         td = 0;
     getrusage(RUSAGE_SELF, &ru);
-    printf("%-14s %4d %7d %6d %6d %6d %-6s %-4s | %5.2f %4d %4d | %4d %5.1f %3d %4d %5d %7.2f %7.2f %7.2f %7.2f | %7.1f %s\n",
-           name, mesh, m.mesh.n_hex, sd.n_eq ? sd.n_eq : sc.n_eq, kl0, sd.kl_end, kind_name[sd.kind_end],
+    printf("%-14s %4d %7d %6d %8ld %6d %6d %-6s %-4s | %5.2f %4d %4d | %4d %5.1f %3d %4d %5d %7.2f %7.2f %7.2f %7.2f "
+           "%7.2f | %7.1f %s\n",
+           name, mesh, m.mesh.n_hex, sd.n_eq ? sd.n_eq : sc.n_eq, sd.nnz, kl0, sd.kl_end, kind_name[sd.kind_end],
            newton == JAMFE_NEWTON_FULL ? "full" : "keep", tc, sc.increments, sc.iterations, sd.increments,
            sd.increments ? (double)sd.iterations / sd.increments : 0.0, sd.max_iter_inc, sd.n_factor, sd.n_resolve, td,
-           sd.t_assembly,
+           sd.t_assembly, sd.t_contact,
            sd.t_factor_solve, td - sd.t_assembly - sd.t_factor_solve, ru.ru_maxrss / 1024.0,
            r == JAMFE_OK ? "" : m.msg);
     fflush(stdout);
@@ -100,9 +102,9 @@ int main(int argc, char **argv)
 #endif
     printf("RVEs: Step C, then 4 points to F^d - 1 = 0.002 (OPENBLAS_NUM_THREADS=%s; %s)\n",
            getenv("OPENBLAS_NUM_THREADS") ? getenv("OPENBLAS_NUM_THREADS") : "unset", backend);
-    printf("%-14s %4s %7s %6s %6s %6s %-6s %-4s | %5s %4s %4s | %4s %5s %3s %4s %5s %7s %7s %7s %7s | %7s\n", "RVE",
-           "mesh", "hex", "n_eq", "kl", "kl_D", "solver", "nwtn", "C s", "inc", "it", "inc", "it/in", "max", "fac", "res",
-           "D s", "asm s", "fac s", "rest s", "MB");
+    printf("%-14s %4s %7s %6s %8s %6s %6s %-6s %-4s | %5s %4s %4s | %4s %5s %3s %4s %5s %7s %7s %7s %7s %7s | %7s\n",
+           "RVE", "mesh", "hex", "n_eq", "nnz", "kl", "kl_D", "solver", "nwtn", "C s", "inc", "it", "inc", "it/in", "max",
+           "fac", "res", "D s", "asm s", "cnt s", "fac s", "rest s", "MB");
     for (i = 0; i < 2; i++) {
         int nw;
         if (meshes[i] < 1) continue;

@@ -310,6 +310,10 @@ static void keep_vs_full(void)
     th_check(kept_logged == st[0].n_resolve, "the log marks each step made with kept factors", "%d marked, %d made",
              kept_logged, st[0].n_resolve);
     th_eq_int("full Newton makes no kept solves", st[1].n_resolve, 0);
+    th_check(st[1].nnz > 0 && st[1].nnz <= (long)(st[1].n_eq + st[1].n_border) * (st[1].n_eq + st[1].n_border),
+             "stats: nonzeros of the tangent counted", "%ld of %d^2", st[1].nnz, st[1].n_eq + st[1].n_border);
+    th_check(st[1].t_contact > 0 && st[1].t_contact <= st[1].t_assembly, "stats: contact time is part of assembly",
+             "%.4f of %.4f s", st[1].t_contact, st[1].t_assembly);
     jamfe_state_free(&C);
     jamfe_state_free(&w);
     jamfe_model_free(&m);
