@@ -2259,6 +2259,20 @@ JAMFE_API double jamfe_spring_force(const jamfe_model *m, const jamfe_state *s, 
     return m->spring_k[i] * d;
 }
 
+/* Seconds on the caller's clock, or CPU seconds (clock()) without one. */
+static double jamfe__clock(double (*clk)(void))
+{
+    return clk ? clk() : (double)clock() / CLOCKS_PER_SEC;
+}
+
+/* The solver keeps nothing from an earlier step or numbering: no factors,
+   no tangent, no back-off, no last increment to extrapolate ([S9], KEEP). */
+static void jamfe__forget(jamfe__work *w)
+{
+    w->ls.factored = w->K_end = w->keep_wait = w->keep_backoff = 0;
+    w->v_state = NULL;
+}
+
 JAMFE_API void jamfe_step_begin(jamfe_model *m, jamfe_state *s)
 {
     size_t n = 3 * (size_t)m->mesh.n_nodes;
@@ -2267,11 +2281,7 @@ JAMFE_API void jamfe_step_begin(jamfe_model *m, jamfe_state *s)
     memcpy(m->H0, s->H, sizeof m->H0);
     memcpy(m->P0, s->P, sizeof m->P0);
     s->lambda = 0.0;
-    if (m->work) { /* a new step: the solver keeps nothing from the last one ([S9], KEEP) */
-        jamfe__work *w = (jamfe__work *)m->work;
-        w->ls.factored = w->K_end = w->keep_wait = w->keep_backoff = 0;
-        w->v_state = NULL;
-    }
+    if (m->work) jamfe__forget((jamfe__work *)m->work); /* a new step */
 }
 
 JAMFE_API void jamfe_node_u(const jamfe_model *m, const jamfe_state *s, int node, double u[3])
@@ -2350,8 +2360,7 @@ static jamfe_result jamfe__number(jamfe_model *m, const jamfe_solver_opts *o)
     int *xadj = NULL, *adj = NULL, *ecount = NULL, *eadj = NULL, *mark = NULL, *order = NULL;
     int kind = o->linsolver;
     jamfe_result r = JAMFE_ERR_ALLOC;
-    w->K_end = w->keep_wait = w->keep_backoff = 0; /* a new system: no tangent held, */
-    w->v_state = NULL;                             /* no last increment */
+    jamfe__forget(w); /* a new system (jamfe_linsys_init below drops the factors too) */
     ecount = (int *)jamfe__calloc((size_t)nn + 1, sizeof(int));
     mark = (int *)jamfe__calloc((size_t)nn, sizeof(int));
     xadj = (int *)jamfe__calloc((size_t)nn + 1, sizeof(int));
@@ -2602,9 +2611,9 @@ static jamfe_result jamfe__assemble(jamfe_model *m, const jamfe_state *s, int wa
                 return JAMFE_ERR_ARG;
         }
         if (m->n_slaves > 0) {
-            double t0 = w->clock ? w->clock() : (double)clock() / CLOCKS_PER_SEC;
+            double t0 = jamfe__clock(w->clock);
             r = jamfe__contact_assemble(m, s, want_K, dH, &W, &need);
-            w->t_contact += (w->clock ? w->clock() : (double)clock() / CLOCKS_PER_SEC) - t0;
+            w->t_contact += jamfe__clock(w->clock) - t0;
             if (r == JAMFE_ERR_ALLOC || (r != JAMFE_OK && need < 0)) return r;
         }
         if (need < 0) break;
@@ -2743,7 +2752,7 @@ JAMFE_API jamfe_result jamfe_check_tangent(jamfe_model *m, const jamfe_state *s,
    ======================================================================== */
 static double jamfe__now(const jamfe_solver_opts *o)
 {
-    return o->clock ? o->clock() : (double)clock() / CLOCKS_PER_SEC;
+    return jamfe__clock(o->clock);
 }
 
 static double jamfe__norm(const double *v, int n)
@@ -2755,7 +2764,8 @@ static double jamfe__norm(const double *v, int n)
 }
 
 /* Nonzero entries of an assembled (not yet factorised) dense or banded
-   system, border included; the sparse path counts its compressed columns. */
+   system, border included (the sparse path's count is its compressed
+   columns, known after the factorisation: jamfe__factor). */
 static long jamfe__nnz(const jamfe_linsys *ls)
 {
     size_t i, n = (size_t)ls->n, nb = (size_t)ls->nb, len;
@@ -2789,6 +2799,22 @@ static jamfe_result jamfe__factor(jamfe_model *m, const jamfe_solver_opts *o, ja
     return r;
 }
 
+/* jamfe__assemble, timed and counted; a failure is explained in why[]. */
+static jamfe_result jamfe__assemble_timed(jamfe_model *m, const jamfe_state *s, int want_K, const double *dH,
+                                          const jamfe_solver_opts *o, jamfe_solver_stats *st, char *why, size_t wl)
+{
+    int bad = -1;
+    double t = jamfe__now(o);
+    jamfe_result r = jamfe__assemble(m, s, want_K, dH, NULL, &bad);
+    if (st) {
+        st->t_assembly += jamfe__now(o) - t;
+        st->n_assembly++;
+    }
+    if (r != JAMFE_OK)
+        snprintf(why, wl, "element %d %s", bad, r == JAMFE_ERR_INVERTED ? "inverted (det F <= 0)" : jamfe_result_string(r));
+    return r;
+}
+
 /* One increment to lambda. On failure the state is garbage (the caller
    restores it) and why[] says what went wrong; *iters = 0 on a failure of
    the very first factorisation. */
@@ -2797,7 +2823,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
                                      int inc, int *iters, char *why, size_t wl, int extrapolate)
 {
     jamfe__work *w = (jamfe__work *)m->work;
-    int nn = m->mesh.n_nodes, nt = w->n_eq + w->nb, c, k, it, bad = -1;
+    int nn = m->mesh.n_nodes, nt = w->n_eq + w->nb, c, k, it;
     double dH[9], Hn[9], r0 = 0.0, dnorm = 0.0, t, rprev = 1e300, rlast = 1e300, rprev_step = 1e300;
     int chord = 0, n_chord = 0; /* the last correction came from kept factors; their number */
     int newton_rest = 0;        /* kept factors failed near the solution: Newton from here */
@@ -2837,17 +2863,8 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             for (c = 0; c < 3 * nn; c++) s->u[c] += m->fixed[c] ? w->dup[c] : a * w->v[c];
             for (k = 0; k < 9; k++) s->H[k] += m->H_fixed[k] ? dH[k] : a * w->vH[k];
         }
-        t = jamfe__now(o);
-        res = jamfe__assemble(m, s, want_K, linear_pred ? dH : NULL, NULL, &bad);
-        if (st) {
-            st->t_assembly += jamfe__now(o) - t;
-            st->n_assembly++;
-        }
-        if (res != JAMFE_OK) {
-            snprintf(why, wl, "element %d %s", bad,
-                     res == JAMFE_ERR_INVERTED ? "inverted (det F <= 0)" : jamfe_result_string(res));
-            return res;
-        }
+        res = jamfe__assemble_timed(m, s, want_K, linear_pred ? dH : NULL, o, st, why, wl);
+        if (res != JAMFE_OK) return res;
         w->K_end = want_K; /* should the increment converge here, a tangent at its end state */
         if (linear_pred) { /* the predictor has been assembled: apply du_p */
             for (c = 0; c < 3 * nn; c++) s->u[c] += w->dup[c];
@@ -2925,16 +2942,8 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
                     return JAMFE_ERR_CONVERGENCE;
                 }
                 want_K = newton_rest = 1;
-                t = jamfe__now(o);
-                res = jamfe__assemble(m, s, 1, NULL, NULL, &bad); /* same state: the same residual */
-                if (st) {
-                    st->t_assembly += jamfe__now(o) - t;
-                    st->n_assembly++;
-                }
-                if (res != JAMFE_OK) {
-                    snprintf(why, wl, "element %d %s", bad, jamfe_result_string(res));
-                    return res;
-                }
+                res = jamfe__assemble_timed(m, s, 1, NULL, o, st, why, wl); /* same state: the same residual */
+                if (res != JAMFE_OK) return res;
                 w->K_end = 1;
             }
         }
@@ -2978,6 +2987,16 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
         dnorm = sqrt(dnorm);
         if (st) st->iterations++;
     }
+}
+
+/* Back to the increment's start: u from w->ubak, f, H, P from the copies. */
+static void jamfe__restore(const jamfe__work *w, jamfe_state *s, size_t n3, const double *fb, const double Hb[9],
+                           const double Pb[9])
+{
+    memcpy(s->u, w->ubak, sizeof(double) * n3);
+    memcpy(s->f, fb, sizeof(double) * n3);
+    memcpy(s->H, Hb, sizeof(double) * 9);
+    memcpy(s->P, Pb, sizeof(double) * 9);
 }
 
 JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lambda_end,
@@ -3044,10 +3063,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
                go (contacts opened: a singular tangent): the same increment
                once more with a tangent at every iteration before cutting back */
             if (o.log) fprintf(o.log, "  retry with full Newton at lambda %.9g: %s\n", s->lambda, why);
-            memcpy(s->u, w->ubak, sizeof(double) * n3);
-            memcpy(s->f, fb, sizeof(double) * n3);
-            memcpy(s->H, Hb, sizeof Hb);
-            memcpy(s->P, Pb, sizeof Pb);
+            jamfe__restore(w, s, n3, fb, Hb, Pb);
             w->K_end = 0;
             w->keep_backoff = w->keep_backoff > 0 ? (w->keep_backoff < 32 ? 2 * w->keep_backoff : 32) : 1;
             w->keep_wait = w->keep_backoff;
@@ -3091,10 +3107,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             }
             continue;
         }
-        memcpy(s->u, w->ubak, sizeof(double) * n3);
-        memcpy(s->f, fb, sizeof(double) * n3);
-        memcpy(s->H, Hb, sizeof Hb);
-        memcpy(s->P, Pb, sizeof Pb);
+        jamfe__restore(w, s, n3, fb, Hb, Pb);
         if (r == JAMFE_ERR_SINGULAR && its == 0) { /* the converged tangent itself: no cure */
             r = jamfe__fail(m, r, "at lambda = %.9g: %s", s->lambda, why);
             break;
@@ -4316,10 +4329,11 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     return JAMFE_OK;
 }
 
-/* Current positions and outward normals of the slaves' surfaces; the search
-   grid is binned later, on the first search that needs it (a slave whose
-   facet of the last iteration still holds it does not search). */
-static jamfe_result jamfe__contact_grid(jamfe_model *m, const jamfe_state *s, jamfe__cwork *c, double rad)
+/* Current F, positions and outward normals of the slaves' surfaces, and the
+   search radius (half an element); the search grid is binned later, on the
+   first search that needs it (a slave whose facet of the last iteration
+   still holds it does not search). */
+static void jamfe__contact_grid(jamfe_model *m, const jamfe_state *s, jamfe__cwork *c)
 {
     int nn = m->mesh.n_nodes, n, f, k;
     for (k = 0; k < 9; k++) c->F[k] = s->H[k] + (k % 4 == 0);
@@ -4348,9 +4362,8 @@ static jamfe_result jamfe__contact_grid(jamfe_model *m, const jamfe_state *s, ja
         if (l > 0)
             for (n = 0; n < 3; n++) v[n] /= l;
     }
-    c->rad = rad;
+    c->rad = 0.5 * m->h_contact;
     c->binned = 0;
-    return JAMFE_OK;
 }
 
 /* Grow an int array to at least n entries (capacity kept between calls). */
@@ -4557,14 +4570,14 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
 {
     jamfe__work *w = (jamfe__work *)m->work;
     jamfe__cwork *c = (jamfe__cwork *)w->contact;
-    double F[9], rad = 0.5 * m->h_contact + 0.0, re[27], Ke[729];
+    const double *F;
+    double rad, re[27], Ke[729];
     jamfe__cpar cp;
     int k, a, i, j, overflow = 0;
-    jamfe_result r;
     if (!c) return JAMFE_OK;
-    for (k = 0; k < 9; k++) F[k] = s->H[k] + (k % 4 == 0);
-    r = jamfe__contact_grid(m, s, c, rad);
-    if (r != JAMFE_OK) return r;
+    jamfe__contact_grid(m, s, c);
+    F = c->F;
+    rad = c->rad;
     c->oom = 0;
     cp.eps_n = m->eps_n;
     cp.mu = m->copt.mu;
@@ -4619,11 +4632,13 @@ static void jamfe__contact_commit(jamfe_model *m, jamfe_state *s)
 {
     jamfe__work *w = (jamfe__work *)m->work;
     jamfe__cwork *c = (jamfe__cwork *)w->contact;
-    double F[9], rad = 0.5 * m->h_contact;
+    const double *F;
+    double rad;
     int k, i;
     if (!c || m->n_slaves == 0) return;
-    for (k = 0; k < 9; k++) F[k] = s->H[k] + (k % 4 == 0);
-    if (jamfe__contact_grid(m, s, c, rad) != JAMFE_OK) return;
+    jamfe__contact_grid(m, s, c);
+    F = c->F;
+    rad = c->rad;
     for (k = 0; k < m->n_slaves; k++) {
         int sn = m->slave[k], f, im, st = c->stat[k];
         double p[3], xi[2];
