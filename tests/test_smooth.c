@@ -178,6 +178,10 @@ void test_smooth(void)
         edge_jumps(&F, &F.C, &dx, &dn);
         th_check(dx < 1e-15 && dn < 1e-12, "smooth surface: circle: continuous position and normal across every edge",
                  "position jump %.2e m, normal jump %.2e", dx, dn);
+        if (th_quick) { /* Step C and the runs below take most of the time under valgrind */
+            drop(&F);
+            return;
+        }
         th_eq_int("smooth surface: circle: Step C converges", jamfe_pressurise(&F.m, &F.C, P, F.anchor, NULL, NULL),
                   JAMFE_OK);
         edge_jumps(&F, &F.C, &dx, &dn);
