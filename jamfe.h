@@ -3,16 +3,35 @@
    Reimplements, in the open, the finite-element method of "Numerical analysis
    of periodic laminar and fibrous media undergoing a jamming transition":
    elastic bodies meshed with hybrid hexahedra (Abaqus C3D8H style, Q1/P0),
-   solved by Newton-Raphson with load increments on LAPACK banded LU.
+   frictional finite-sliding contact between them, a periodic cell driven by
+   the macroscopic deformation gradient F, solved by Newton-Raphson with load
+   increments on LAPACK banded LU.
 
    USAGE
      In exactly one C file:
          #define JAMFE_IMPLEMENTATION
          #include "jamfe.h"
-     Everywhere else just #include "jamfe.h". Link with -llapack -lblas -lm.
-     Define JAMFE_STATIC before the include to make every function static.
-     Define all of JAMFE_MALLOC(sz), JAMFE_REALLOC(p,sz), JAMFE_FREE(p) (or
-     none) to route every allocation through your allocator.
+     Everywhere else just #include "jamfe.h". Link with -llapack -lblas -lm
+     (and -lumfpack with JAMFE_UMFPACK). `make install` puts the header and a
+     pkg-config file (jamfe.pc) under PREFIX.
+
+   COMPILE-TIME OPTIONS
+     #define JAMFE_IMPLEMENTATION
+         in one C file, before the include: compile the implementation there.
+     #define JAMFE_STATIC
+         make every function static (one translation unit only).
+     #define JAMFE_API ...
+         the storage class of the public functions (default extern; static
+         with JAMFE_STATIC).
+     #define JAMFE_MALLOC(sz), JAMFE_REALLOC(p,sz), JAMFE_FREE(p)
+         all three or none: route every allocation through your allocator
+         (default malloc, realloc, free).
+     #define JAMFE_UMFPACK
+         compile in the optional sparse direct backend (SuiteSparse UMFPACK,
+         #include <suitesparse/umfpack.h>, link -lumfpack); without it the
+         library uses LAPACK's dense and banded LU only.
+     Requirements: a C99 compiler with <complex.h> (double _Complex: the
+     contact tangent is a complex-step derivative), BLAS and LAPACK.
 
    THE PAPER'S LOAD PATH, CALL BY CALL
      jamfe_rve_mesh(&mesh, &rve_opts, &info, msg, len);     layers/square/staggered
@@ -35,21 +54,40 @@
      No global mutable state: every object is owned by the caller's structs
      and released by its *_free function.
 
-   TABLE OF CONTENTS (search for the tag, e.g. "[S5]")
-     [S1]  Version, configuration, result codes
-     [S2]  Small tensors (3x3)
-     [S3]  Linear algebra: dense LU, RCM ordering, banded LU, bordered solve
-     [S4]  Mesh: blocks, transfinite patches, merging; the paper's RVE generators
-     [S5]  Material: decoupled compressible neo-Hookean (Hooke at small strain)
-     [S6]  Hybrid element C3D8H: Q1/P0 three-field u-p-J, condensed
-     [S7]  Model, degrees of freedom and the affine node map
-     [S8]  Assembly through the node map
-     [S9]  Newton-Raphson with load increments and cutbacks
-     [S10] Periodic cell: lattice pairing, virtual-point F, homogenised stress
-     [S11] Load path: Step C pressurisation, Step D modes, restart files
-     [S12] Output: VTK files
-     [S13] Contact: search over images, penalty normal law, Coulomb friction
-           return map (elastic slip or exact stick), RVE constraints
+   TABLE OF CONTENTS
+     Search for "[S5]" to reach the implementation of section S5; its public
+     declarations are under "S5 API" in the first half of the file.
+     S1  Version, configuration, allocation, result codes
+     S2  Small tensors and vectors: det, inverse, products, cross products,
+         the bilinear corner table, the complex type of the contact tangent
+     S3  Linear algebra: dense LU, RCM ordering (jamfe_rcm), banded LU with a
+         bordered Schur solve (jamfe_linsys_factor), UMFPACK (jamfe__sparse_factor)
+     S4  Mesh: blocks, transfinite patches, merging; the paper's RVEs
+         (jamfe_rve_mesh; a fibre quarter with its tangent-point node: jamfe__quarter)
+     S5  Material: decoupled compressible neo-Hookean (jamfe__neohooke_iso,
+         jamfe_material_eval)
+     S6  Hybrid element C3D8H, Q1/P0 three-field u-p-J condensed: jamfe_hex8
+     S7  Model, degrees of freedom and the affine node map x = X + u_rep + H (X - X_rep)
+         (jamfe_model_init, jamfe_tie, numbering and solver choice: jamfe__number)
+     S8  Assembly through the node map, T^T K T (jamfe__scatter, jamfe__assemble)
+     S9  Newton-Raphson: one increment (jamfe__increment), increment control
+         and cutbacks (jamfe_solve_to)
+     S10 Periodic cell, paper Eq. (1): lattice pairing and the virtual points
+         (jamfe_periodic), the homogenised stress (jamfe_homogenised_stress)
+     S11 Load path: Step C pressurisation (jamfe_pressurise), Step D modes
+         F = F^d . F^h (jamfe_mode_begin, jamfe_run_mode), restart files
+         (jamfe_state_write, jamfe_state_read)
+     S12 Output: VTK files (jamfe_write_vtu)
+     S13 Contact over the super-cell images:
+           smooth master surfaces (Nagata patches): jamfe__surf_make, jamfe__surf_eval
+           closest-point search: jamfe__closest, jamfe__try_facet
+           gap, normal law and friction of one slave: jamfe__contact_kernel
+           friction return map: jamfe__friction_return_map (and the anchor
+             update of elastic slip: jamfe__slip_anchor)
+           complex-step tangent and assembly: jamfe__contact_assemble
+           commit of a converged increment: jamfe__contact_commit
+           exact laws (Uzawa): jamfe__contact_augment
+           the RVE's gaps, anchor and fibre locks: jamfe_rve_constrain
 
    The theory behind each section is in docs/theory.md, which names the
    section that implements every equation.
@@ -60,7 +98,7 @@
 #define JAMFE_H
 
 /* ========================================================================
-   [S1] Version, configuration, result codes
+   S1 API: Version, configuration, result codes
    ======================================================================== */
 #define JAMFE_VERSION_MAJOR 0
 #define JAMFE_VERSION_MINOR 1
@@ -97,14 +135,14 @@ typedef enum jamfe_result {
 JAMFE_API const char *jamfe_result_string(jamfe_result r);
 
 /* ------------------------------------------------------------------------
-   [S2] Small tensors (public for post-processing: Cauchy stress, lattice
+   S2 API: Small tensors (public for post-processing: Cauchy stress, lattice
    coordinates)
    ------------------------------------------------------------------------ */
 /* Ai = A^-1 of a row-major 3x3 matrix; returns det A (Ai untouched if 0). */
 JAMFE_API double jamfe_inv3(const double A[9], double Ai[9]);
 
 /* ------------------------------------------------------------------------
-   [S3] Linear algebra (public so that tests and other codes can use it)
+   S3 API: Linear algebra (public so that tests and other codes can use it)
    ------------------------------------------------------------------------ */
 enum {
     JAMFE_LINSOLVE_AUTO = 0,   /* sparse when compiled in (JAMFE_UMFPACK) and the system is not
@@ -170,7 +208,7 @@ JAMFE_API void jamfe_linsys_free(jamfe_linsys *ls);
 JAMFE_API jamfe_result jamfe_rcm(int n, const int *xadj, const int *adj, int *order);
 
 /* ------------------------------------------------------------------------
-   [S4] Mesh
+   S4 API: Mesh
    ------------------------------------------------------------------------ */
 /* Hexahedra use the Abaqus C3D8 node order: 0-3 the face zeta = -1
    counter-clockwise seen from +zeta, 4-7 the face zeta = +1 above them. */
@@ -222,7 +260,7 @@ JAMFE_API jamfe_result jamfe_mesh_add_patch(jamfe_mesh *m, int nu, int nv, const
    bodies are never merged. Unused nodes are dropped. */
 JAMFE_API jamfe_result jamfe_mesh_merge(jamfe_mesh *m, double tol);
 
-/* The paper's RVEs (spec section 3), in units of the caller's t. */
+/* The paper's RVEs (docs/conventions.md, "Geometries"), in units of the caller's t. */
 enum {
     JAMFE_RVE_BLOCK = 0,     /* one homogeneous 2t x 2t x 2t body */
     JAMFE_RVE_LAYERS = 1,    /* two blocks stacked in y, gap delta */
@@ -261,7 +299,7 @@ JAMFE_API jamfe_result jamfe_rve_mesh(jamfe_mesh *m, const jamfe_rve_opts *o, ja
                                       char *msg, size_t len);
 
 /* ------------------------------------------------------------------------
-   [S5] Material
+   S5 API: Material
    ------------------------------------------------------------------------ */
 /* Decoupled compressible neo-Hookean solid,
        W(F) = mu/2 (tr(bbar) - 3) + kappa/2 (J - 1)^2,  bbar = J^(-2/3) F F^T,
@@ -279,7 +317,7 @@ JAMFE_API jamfe_result jamfe_material_check(const jamfe_material *mat, char *msg
 JAMFE_API double jamfe_material_eval(const jamfe_material *mat, const double F[9], double P[9]);
 
 /* ------------------------------------------------------------------------
-   [S6] Element
+   S6 API: Element
    ------------------------------------------------------------------------ */
 enum {
     JAMFE_ELEMENT_HYBRID = 0,       /* C3D8H: Q1/P0 three-field u-p-J (default) */
@@ -306,7 +344,7 @@ JAMFE_API jamfe_result jamfe_hex8(const jamfe_material *mat, int formulation,
                                   double r[24], double *K, jamfe_hex_info *info);
 
 /* ------------------------------------------------------------------------
-   [S7] Model, state, boundary conditions
+   S7 API: Model, state, boundary conditions
    ------------------------------------------------------------------------ */
 /* The affine node map: node n is tied to an independent node rep[n] (itself
    when independent) and sits at
@@ -322,7 +360,13 @@ enum { JAMFE_SURFACE_SMOOTH = 0, JAMFE_SURFACE_FACETED = 1 };
    or exact (augmented Lagrangian: no overclosure, at the cost of a few more
    Newton solves per increment). */
 enum { JAMFE_NORMAL_PENALTY = 0, JAMFE_NORMAL_EXACT = 1 };
-/* Contact options ([S13]); zero-initialised for defaults. */
+/* Status of a slave node (jamfe_state.c_stat, VTK "contact_status"). */
+typedef enum jamfe_contact_status {
+    JAMFE_CONTACT_OPEN = 0,  /* no contact (or no master facet within reach) */
+    JAMFE_CONTACT_STICK = 1, /* inside the Coulomb cone */
+    JAMFE_CONTACT_SLIP = 2   /* on the cone: sliding */
+} jamfe_contact_status;
+/* Contact options (S13); zero-initialised for defaults. */
 typedef struct jamfe_contact_opts {
     double mu;        /* Coulomb friction coefficient, >= 0 (default 0) */
     double slip_tol;  /* elastic slip at the onset of sliding, fraction of the
@@ -359,7 +403,7 @@ typedef struct jamfe_model {
     int *facet_body;          /* [n_facets] body of each facet */
     int *facet_hex;           /* [2 n_facets] its element and the element's face 0..5
                                  (Abaqus C3D8 faces S1..S6) */
-    /* contact ([S13]), set by jamfe_contact_setup */
+    /* contact (S13), set by jamfe_contact_setup */
     jamfe_contact_opts copt;
     int n_slaves;             /* slaves: every node of a contact facet, one per face at sharp edges */
     int *slave;               /* [n_slaves] node of each slave */
@@ -394,7 +438,7 @@ typedef struct jamfe_state {
     int *c_facet;   /* [n_slaves] anchor facet, -1 = none */
     int *c_img;     /* [n_slaves] its image (0..26, 13 = master cell) */
     double *c_xi;   /* [2 n_slaves] its natural coordinates */
-    int *c_stat;    /* [n_slaves] 0 open, 1 stick, 2 slip */
+    int *c_stat;    /* [n_slaves] jamfe_contact_status: 0 open, 1 stick, 2 slip */
     double *c_tN;   /* [n_slaves] normal contact pressure of this slave's pass (two-pass
                        contact: on a matching interface each side carries about half) */
     double *c_lam;  /* [4 n_slaves] multipliers: tangential (3; exact stick, else 0) and normal
@@ -442,7 +486,7 @@ JAMFE_API void jamfe_step_begin(jamfe_model *m, jamfe_state *s);
 JAMFE_API void jamfe_node_u(const jamfe_model *m, const jamfe_state *s, int node, double u[3]);
 
 /* ------------------------------------------------------------------------
-   [S8] Assembly (public for tests and post-processing)
+   S8 API: Assembly (public for tests and post-processing)
    ------------------------------------------------------------------------ */
 /* Internal forces: fint[3*n_nodes] on independent nodes (reactions where a
    component is prescribed), fH[9] conjugate to H = F - I (V0 * nominal
@@ -457,12 +501,12 @@ JAMFE_API jamfe_result jamfe_internal_force(jamfe_model *m, const jamfe_state *s
 JAMFE_API jamfe_result jamfe_check_tangent(jamfe_model *m, const jamfe_state *s, double h, double *err);
 
 /* ------------------------------------------------------------------------
-   [S9] Newton-Raphson solver
+   S9 API: Newton-Raphson solver
    ------------------------------------------------------------------------ */
 enum {
     JAMFE_NEWTON_KEEP = 0, /* keep the last factorisation (also from the previous increment)
                               while each step cuts the residual by 4 or more; else
-                              factorise the tangent at the current state ([S9]) */
+                              factorise the tangent at the current state (S9) */
     JAMFE_NEWTON_FULL = 1  /* factorise the consistent tangent at every iteration
                               (quadratic convergence; the reference) */
 };
@@ -488,11 +532,11 @@ typedef struct jamfe_solver_stats {
     int kind_end, kl_end;              /* solver and half-band at the end (contact couplings widen
                                           the band; AUTO may move to dense, or off the sparse path) */
     double t_assembly, t_factor_solve, t_total;  /* seconds */
-    double t_contact;                  /* of t_assembly: contact search, forces and tangent ([S13]) */
+    double t_contact;                  /* of t_assembly: contact search, forces and tangent (S13) */
     long nnz;                          /* nonzero entries of the last matrix factorised (border included) */
     double flops;                      /* factorisation flops (sum) */
     double last_residual;              /* relative force residual at the end */
-    double worst_accepted;             /* largest |R|/f_ref accepted at a floor (see [S9]) */
+    double worst_accepted;             /* largest |R|/f_ref accepted at a floor (see S9) */
 } jamfe_solver_stats;
 
 /* Advance the current step from s->lambda to lambda_end (<= 1) with adaptive
@@ -507,7 +551,7 @@ JAMFE_API jamfe_result jamfe_solve(jamfe_model *m, jamfe_state *s,
 
 
 /* ------------------------------------------------------------------------
-   [S10] Periodic cell
+   S10 API: Periodic cell
    ------------------------------------------------------------------------ */
 /* Make the mesh a periodic cell with lattice vectors a_k = column k of A
    (A[3*i+k] = (a_k)_i; any non-singular A: boxes, parallelograms, rotated
@@ -524,7 +568,7 @@ JAMFE_API jamfe_result jamfe_periodic(jamfe_model *m, const double A[9], double 
 JAMFE_API jamfe_result jamfe_homogenised_stress(jamfe_model *m, const jamfe_state *s, double P[9]);
 
 /* ------------------------------------------------------------------------
-   [S11] Load path: Step C (pressurise), Step D (modes), restart files
+   S11 API: Load path: Step C (pressurise), Step D (modes), restart files
    ------------------------------------------------------------------------ */
 /* Mode index 3*i + j drives F^d_ij; names "xx", "xy", ..., "zz". */
 JAMFE_API int jamfe_mode_parse(const char *name);   /* -1 if unknown */
@@ -576,7 +620,7 @@ JAMFE_API jamfe_result jamfe_state_write(jamfe_model *m, const jamfe_state *s, c
 JAMFE_API jamfe_result jamfe_state_read(jamfe_model *m, jamfe_state *s, const char *path);
 
 /* ------------------------------------------------------------------------
-   [S12] Output
+   S12 API: Output
    ------------------------------------------------------------------------ */
 /* VTK XML unstructured grid (.vtu, ASCII; ParaView, meshio) of the state s
    (NULL: the reference configuration): points at x = X + u, hexahedra;
@@ -589,7 +633,7 @@ JAMFE_API jamfe_result jamfe_state_read(jamfe_model *m, jamfe_state *s, const ch
 JAMFE_API jamfe_result jamfe_write_vtu(jamfe_model *m, const jamfe_state *s, const char *path, int images);
 
 /* ------------------------------------------------------------------------
-   [S13] Contact: frictional node-to-surface contact over periodic images
+   S13 API: Contact: frictional node-to-surface contact over periodic images
    ------------------------------------------------------------------------ */
 /* Turn on contact between the surfaces found by jamfe_periodic: every node
    of a contact facet is a slave (one per face at a sharp edge, such as the
@@ -633,10 +677,14 @@ JAMFE_API jamfe_result jamfe_contact_surface(jamfe_model *m, const jamfe_state *
 #ifndef JAMFE_IMPLEMENTATION_DONE
 #define JAMFE_IMPLEMENTATION_DONE
 
+#include <complex.h> /* the contact tangent is a complex-step derivative (S13) */
 #include <math.h>
-#include <string.h>
 #include <stdarg.h>
+#include <string.h>
 #include <time.h>
+#ifdef JAMFE_UMFPACK
+#include <suitesparse/umfpack.h>
+#endif
 
 #if defined(JAMFE_MALLOC) && defined(JAMFE_REALLOC) && defined(JAMFE_FREE)
 /* user allocator */
@@ -649,6 +697,9 @@ JAMFE_API jamfe_result jamfe_contact_surface(jamfe_model *m, const jamfe_state *
 #error "jamfe.h: define all of JAMFE_MALLOC, JAMFE_REALLOC, JAMFE_FREE or none"
 #endif
 
+/* ========================================================================
+   [S1] Configuration, allocation, result codes
+   ======================================================================== */
 /* Zero-filled allocation of n items of size sz (NULL on overflow or failure). */
 static void *jamfe__calloc(size_t n, size_t sz)
 {
@@ -682,7 +733,7 @@ static jamfe_result jamfe__fail(jamfe_model *m, jamfe_result r, const char *fmt,
 }
 
 /* ========================================================================
-   [S2] Small tensors (3x3, row-major)
+   [S2] Small tensors (3x3, row-major) and vectors
    ======================================================================== */
 static double jamfe__det3(const double A[9])
 {
@@ -722,6 +773,34 @@ static void jamfe__mul3t(const double A[9], const double B[9], double C[9])
                            A[3 * i + 2] * B[3 * j + 2];
 }
 
+/* o = a x b */
+static void jamfe__cross3(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static double jamfe__norm3(const double a[3]) { return sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+
+/* The complex numbers of the contact tangent: S13 evaluates its forces with
+   x + i h e_j and reads the derivative from the imaginary part (complex-step
+   differentiation, exact to round-off for h = 1e-30). */
+typedef double _Complex jamfe__cx;
+
+static jamfe__cx jamfe__cdot(const jamfe__cx a[3], const jamfe__cx b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+static void jamfe__ccross(const jamfe__cx a[3], const jamfe__cx b[3], jamfe__cx o[3])
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* Natural coordinates (xi_1, xi_2) of the corners of a bilinear quadrilateral
+   (a facet), counter-clockwise: N_a = (1 + c_a1 xi_1)(1 + c_a2 xi_2) / 4. */
+static const double jamfe__quad_corner[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+
 /* ========================================================================
    [S3] Linear algebra
    Theory: the tangent of a structured mesh couples only neighbouring nodes,
@@ -742,9 +821,6 @@ static void jamfe__mul3t(const double A[9], const double B[9], double C[9])
    symbolic analysis is kept while the pattern is unchanged; its memory
    comes from SuiteSparse's allocator, not JAMFE_MALLOC.
    ======================================================================== */
-#ifdef JAMFE_UMFPACK
-#include <suitesparse/umfpack.h>
-#endif
 /* LAPACK prototypes, declared here so that no LAPACK header is needed. */
 extern void dgbtrf_(const int *m, const int *n, const int *kl, const int *ku, double *ab,
                     const int *ldab, int *ipiv, int *info);
@@ -1979,13 +2055,13 @@ JAMFE_API jamfe_result jamfe_hex8(const jamfe_material *mat, int formulation,
 /* ========================================================================
    [S7] Model, state and degrees of freedom
    Theory: every point the solver touches is an independent node plus an
-   affine offset (spec section 9):
+   affine offset (docs/conventions.md, "Periodic images"):
        x_n = X_n + u_r + H D_n,   r = rep[n],  D_n = X_n - X_r,  H = F - I.
    The unknowns are the free components of u on independent nodes (the
    banded block, numbered node by node in RCM order) and the free components
    of H (the border). A local quantity at node n therefore depends on u_r
    with coefficient 1 and on H_ij with coefficient D_n,j: that linear map
-   and its transpose are all that assembly needs ([S8]).
+   and its transpose are all that assembly needs (S8).
    ======================================================================== */
 typedef struct jamfe__work {
     int n_eq, nb, kind, kl, ku, dirty;
@@ -1994,7 +2070,7 @@ typedef struct jamfe__work {
     double (*clock)(void); /* the solver's clock (NULL: clock()), for t_contact */
     double t_contact; /* seconds in contact assembly, accumulated over the model's life */
     int keep_wait, keep_backoff; /* JAMFE_NEWTON_KEEP: increments left in full Newton, and their
-                                    number after the next failure of kept factors ([S9]) */
+                                    number after the next failure of kept factors (S9) */
     double sparse_flops; /* AUTO: flops of the last sparse factorisation (0: none yet) */
     int *eq;          /* [3*n_nodes] equation of a free independent component, else -1 */
     int heq[9];       /* border index of a free component of H, else -1 */
@@ -2007,7 +2083,7 @@ typedef struct jamfe__work {
     double *v, vH[9];   /* KEEP predictor: [3*n_nodes], [9] change of u, H over the last */
     double v_dl, v_lambda; /* increment, of size v_dl, ending at v_lambda in the state */
     const jamfe_state *v_state; /* v_state (NULL: none) */
-    void *contact;    /* contact workspace ([S13]) */
+    void *contact;    /* contact workspace (S13) */
 } jamfe__work;
 
 struct jamfe__cwork;
@@ -2308,7 +2384,7 @@ static double jamfe__clock(double (*clk)(void))
 }
 
 /* The solver keeps nothing from an earlier step or numbering: no factors,
-   no tangent, no back-off, no last increment to extrapolate ([S9], KEEP). */
+   no tangent, no back-off, no last increment to extrapolate (S9, KEEP). */
 static void jamfe__forget(jamfe__work *w)
 {
     w->ls.factored = w->K_end = w->keep_wait = w->keep_backoff = 0;
@@ -2503,7 +2579,7 @@ done:
    increment du_p enters the first Newton iteration as K_fp du_p
    (the consistent predictor), computed element by element.
    ======================================================================== */
-/* Points of a smooth contact patch ([S13]: a 4 x 4 node patch) and the most
+/* Points of a smooth contact patch (S13: a 4 x 4 node patch) and the most
    local points one assembly kernel couples (a contact slave, its master
    patch and its anchor's patch). */
 #define JAMFE__PMAX 16
@@ -3123,7 +3199,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             (m->copt.friction == JAMFE_FRICTION_EXACT || m->copt.normal == JAMFE_NORMAL_EXACT)) {
             /* exact stick or normal contact (augmented Lagrangian, Uzawa):
                the multipliers take the converged tractions and Newton is
-               repeated until they no longer change ([S13] jamfe__contact_augment) */
+               repeated until they no longer change (S13 jamfe__contact_augment) */
             int aug, it2 = 0;
             for (aug = 0; aug < 40 && r == JAMFE_OK; aug++) {
                 if (jamfe__contact_augment(m, s)) break;
@@ -3192,7 +3268,7 @@ JAMFE_API jamfe_result jamfe_solve(jamfe_model *m, jamfe_state *s, const jamfe_s
 
 /* ========================================================================
    [S10] Periodic cell: lattice pairing, virtual-point F, homogenised stress
-   Theory (paper Eq. 1; spec section 9): with lattice vectors a_k (columns of
+   Theory (paper Eq. 1; docs/theory.md, "Periodic cell"): with lattice vectors a_k (columns of
    A) a node on the "+" face of direction k sits one period from a node on
    the "-" face. In fractional coordinates xi = A^-1 X the cell spans
    [lo_k, lo_k + 1]; a node with xi_k = lo_k + 1 (within tol) is shifted by
@@ -3427,14 +3503,14 @@ JAMFE_API jamfe_result jamfe_homogenised_stress(jamfe_model *m, const jamfe_stat
 
 /* ========================================================================
    [S11] Load path: Step C, Step D, restart files
-   Theory (paper section 2, Steps C and D; spec section 4):
+   Theory (paper section 2, Steps C and D; docs/conventions.md, "Load path"):
    Step C applies the nominal stress s^h = -p 1 literally, as a dead load on
    the virtual points: the force conjugate to H_ij is -p V0 delta_ij. The
    lower triangle of H is held at 0 (a rotation would otherwise be free:
    the energy is unchanged by F -> Q F) and one node holds the translation.
    Step D prescribes all of F = F^d . F^h with F^d = 1 + a e_i (x) e_j; as F
    is linear in a, ramping lambda in [0, 1] ramps F^d_ij - delta_ij = lambda a
-   exactly. Reported stress: ds = s - s^C (spec section 2).
+   exactly. Reported stress: ds = s - s^C (docs/conventions.md, "Stress measure").
    ======================================================================== */
 JAMFE_API int jamfe_mode_parse(const char *name)
 {
@@ -3860,7 +3936,7 @@ JAMFE_API jamfe_result jamfe_state_read(jamfe_model *m, jamfe_state *s, const ch
 /* ========================================================================
    [S12] Output: VTK unstructured grids
    The super-cell images are the same affine map as the periodic ties
-   (spec section 9): image L of node n sits at x_n + F L.
+   (docs/conventions.md, "Periodic images"): image L of node n sits at x_n + F L.
    ======================================================================== */
 JAMFE_API jamfe_result jamfe_write_vtu(jamfe_model *m, const jamfe_state *s, const char *path, int images)
 {
@@ -3990,7 +4066,7 @@ JAMFE_API jamfe_result jamfe_write_vtu(jamfe_model *m, const jamfe_state *s, con
    Every node of a contact facet is a slave, tested against the bilinear
    master facets of the other bodies in the master cell and, in the
    super-cell, in the 26 images x + F L as well (its own body's images
-   too): an image facet is the same node map with D + L ([S7]), so images
+   too): an image facet is the same node map with D + L (S7), so images
    carry no DOFs and their forces land on master-cell nodes and on F.
    Closest point: x_c = sum N_a(xi) x_a with (x_s - x_c) . x,xi_k = 0
    (Newton in xi); normal n = x,xi1 x x,xi2 / |.| (out of the master body);
@@ -4011,15 +4087,13 @@ JAMFE_API jamfe_result jamfe_write_vtu(jamfe_model *m, const jamfe_state *s, con
    exact to round-off (no subtractive cancellation), including the
    variation of xi, n and the return map, and non-symmetric as friction is.
    ======================================================================== */
-#include <complex.h>
-typedef double _Complex jamfe__cx;
 
 /* Closest-point projection of p on the facet x[4][3] (complex, so that the
    derivative of xi is carried along): Newton on (x(xi) - p) . x,xi_k = 0.
    Returns 1 when the real part converged. */
 static int jamfe__project(const jamfe__cx x[4][3], const jamfe__cx p[3], jamfe__cx xi[2])
 {
-    static const double c[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    const double(*c)[2] = jamfe__quad_corner;
     int it, a, k, conv = 0;
     for (it = 0; it < 30; it++) {
         jamfe__cx N[4], d[4][2], xc[3] = {0, 0, 0}, t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0}, t12[3] = {0, 0, 0};
@@ -4095,15 +4169,6 @@ typedef struct jamfe__surf {
     int smooth;
 } jamfe__surf;
 
-static jamfe__cx jamfe__cdot(const jamfe__cx a[3], const jamfe__cx b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
-static void jamfe__ccross(const jamfe__cx a[3], const jamfe__cx b[3], jamfe__cx o[3])
-{
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 static const int jamfe__edge[4][2] = {{0, 1}, {1, 2}, {3, 2}, {0, 3}};
 #define JAMFE__ETA2 1e-16
 
@@ -4115,7 +4180,7 @@ static void jamfe__surf_make(const struct jamfe__cwork *cw, int f, const jamfe__
 static void jamfe__surf_eval(const jamfe__surf *S, const jamfe__cx xi[2], jamfe__cx x[3], jamfe__cx t1[3],
                              jamfe__cx t2[3], jamfe__cx t11[3], jamfe__cx t22[3], jamfe__cx t12[3])
 {
-    static const double cc[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    const double(*cc)[2] = jamfe__quad_corner;
     jamfe__cx u = 0.5 * (1 + xi[0]), v = 0.5 * (1 + xi[1]);
     int a, k;
     for (k = 0; k < 3; k++) {
@@ -4201,7 +4266,7 @@ struct jamfe__cwork {
     double *x;         /* [3 n_nodes] current positions */
     int *cur_f, *cur_i;/* [n_slaves] current pairing */
     double *cur_xi;    /* [2 n_slaves] */
-    int *stat;         /* [n_slaves] status of the last assembly */
+    int *stat;         /* [n_slaves] jamfe_contact_status of the last assembly */
     double *tN;        /* [n_slaves] pressure of the last assembly */
     double *ns;        /* [3 n_slaves] current outward normal of the slave's own surface */
     double *te;        /* [3 n_slaves] at a sharp edge: unit direction along the slave's face,
@@ -4312,7 +4377,7 @@ static void jamfe__surf_make(const struct jamfe__cwork *cw, int f, const jamfe__
 static void jamfe__surf_force(const struct jamfe__cwork *cw, int f, const jamfe__surf *S, const jamfe__cx (*P)[3],
                               const jamfe__cx xi[2], jamfe__cx s, const jamfe__cx v[3], jamfe__cx *g)
 {
-    static const double cc[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    const double(*cc)[2] = jamfe__quad_corner;
     jamfe__cx u, w, beta[4], Gn[4][3];
     int a, j, k;
     for (a = 0; a < 4; a++) {
@@ -4452,13 +4517,61 @@ typedef struct jamfe__cpar {
     double kT; /* exact stick: the tangential penalty of the augmented Lagrangian (0: elastic slip) */
 } jamfe__cpar;
 
-static int jamfe__contact_kernel(const jamfe__cpar *cp, const jamfe__cwork *cw, int fc, int fa, const jamfe__cx (*x)[3],
+/* ---- Coulomb friction: the return map ----
+   The tangential traction of a slave in contact is a spring between the
+   slave and its anchor (the point of the master surface where it stuck),
+   plus, for exact stick, the multiplier lambda_T of the augmented
+   Lagrangian: the trial traction tr. The return map projects it on the
+   Coulomb cone |t_T| <= mu t_N:
+       |tr| <= mu t_N:  stick, t_T = tr
+       |tr| >  mu t_N:  slip,  t_T = mu t_N tr / |tr|   (back along the trial
+                                                        direction onto the cone)
+   force (JAMFE_CONTACT_STICK or _SLIP, 0: decide) imposes the branch: the
+   complex-step evaluations of the tangent follow the branch the real
+   evaluation took, so the tangent is that of one smooth branch. */
+static jamfe_contact_status jamfe__friction_return_map(const jamfe__cx tr[3], jamfe__cx mu_tN, int force,
+                                                       jamfe__cx tT[3])
+{
+    jamfe__cx tt = 0, tl;
+    int k;
+    for (k = 0; k < 3; k++) tt += tr[k] * tr[k];
+    if (force ? force == JAMFE_CONTACT_STICK : creal(tt) <= creal(mu_tN) * creal(mu_tN)) {
+        for (k = 0; k < 3; k++) tT[k] = tr[k];
+        return JAMFE_CONTACT_STICK;
+    }
+    tl = csqrt(tt);
+    for (k = 0; k < 3; k++) tT[k] = mu_tN * tr[k] / tl;
+    return JAMFE_CONTACT_SLIP;
+}
+
+/* The anchor update of a slip, for the elastic-slip law (the spring of
+   stiffness mu t_N / s reaches the cone at the length s): after a converged
+   increment the anchor moves to s behind the slave along the slip direction,
+   so the spring stays at the cone, L = p - s g_T / |g_T|, g_T the slave's
+   offset p - x_anchor projected on the tangent plane of the contact normal
+   n (jamfe__contact_commit; exact stick moves the anchor to the slave and
+   keeps the traction in the multiplier instead). */
+static void jamfe__slip_anchor(const double p[3], const double xan[3], const double n[3], double s, double L[3])
+{
+    double gT[3], dn = 0, gl = 0;
+    int i;
+    for (i = 0; i < 3; i++) dn += (p[i] - xan[i]) * n[i];
+    for (i = 0; i < 3; i++) {
+        gT[i] = p[i] - xan[i] - dn * n[i];
+        gl += gT[i] * gT[i];
+    }
+    gl = sqrt(gl);
+    for (i = 0; i < 3; i++) L[i] = p[i] - s * gT[i] / gl;
+}
+
+static jamfe_contact_status jamfe__contact_kernel(const jamfe__cpar *cp, const jamfe__cwork *cw, int fc, int fa, const jamfe__cx (*x)[3],
                                  const double xi0[2], int has_anchor, const double xa[2], const double lam[4], int force,
                                  jamfe__cx *r, double *tN_out, double xi_out[2], double *W, double tT_out[4])
 {
     jamfe__surf S;
     jamfe__cx xi[2], t1[3], t2[3], xc[3], n[3], nn, g = 0, tN, A;
-    int k, st = 1, npc = jamfe__npatch(cw, fc), nl = 1 + npc + (has_anchor ? jamfe__npatch(cw, fa) : 0);
+    jamfe_contact_status st = JAMFE_CONTACT_STICK;
+    int k, npc = jamfe__npatch(cw, fc), nl = 1 + npc + (has_anchor ? jamfe__npatch(cw, fa) : 0);
     memset(r, 0, sizeof(jamfe__cx) * 3 * (size_t)nl);
     xi[0] = xi0[0];
     xi[1] = xi0[1];
@@ -4471,9 +4584,7 @@ static int jamfe__contact_kernel(const jamfe__cpar *cp, const jamfe__cwork *cw, 
         xi_out[1] = creal(xi[1]);
     }
     jamfe__surf_eval(&S, xi, xc, t1, t2, NULL, NULL, NULL);
-    n[0] = t1[1] * t2[2] - t1[2] * t2[1];
-    n[1] = t1[2] * t2[0] - t1[0] * t2[2];
-    n[2] = t1[0] * t2[1] - t1[1] * t2[0];
+    jamfe__ccross(t1, t2, n);
     nn = csqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     for (k = 0; k < 3; k++) {
         n[k] /= nn;
@@ -4481,7 +4592,7 @@ static int jamfe__contact_kernel(const jamfe__cpar *cp, const jamfe__cwork *cw, 
     }
     /* normal law: t_N = <lambda_N - eps_N g>, the penalty with lambda_N = 0 */
     tN = lam[3] - cp->eps_n * g;
-    if (!(creal(tN) > 0)) return 0; /* open */
+    if (!(creal(tN) > 0)) return JAMFE_CONTACT_OPEN;
     *tN_out = creal(tN);
     A = cp->A;
     if (W) *W += 0.5 * creal(A) * creal(tN) * creal(tN) / cp->eps_n; /* penalty energy */
@@ -4489,7 +4600,7 @@ static int jamfe__contact_kernel(const jamfe__cpar *cp, const jamfe__cwork *cw, 
     jamfe__surf_force(cw, fc, &S, x + 1, xi, A * tN, n, r + 3);
     if (has_anchor && cp->mu > 0) {
         jamfe__surf Sa;
-        jamfe__cx xan[3], gT[3], dn = 0, g2 = 0, tT[3], xia[2], tr[3], tt = 0, ln = 0;
+        jamfe__cx xan[3], gT[3], dn = 0, g2 = 0, tT[3], xia[2], tr[3], ln = 0;
         xia[0] = xa[0];
         xia[1] = xa[1];
         jamfe__surf_make(cw, fa, x + 1 + npc, &Sa);
@@ -4502,24 +4613,13 @@ static int jamfe__contact_kernel(const jamfe__cpar *cp, const jamfe__cwork *cw, 
         /* trial traction: the multiplier (exact stick) plus the spring; the
            multiplier is kept in the tangent plane of the current contact */
         for (k = 0; k < 3; k++) ln += lam[k] * n[k];
-        for (k = 0; k < 3; k++) {
-            tr[k] = lam[k] - ln * n[k] + (cp->kT > 0 ? cp->kT * gT[k] : cp->mu * tN / cp->s * gT[k]);
-            tt += tr[k] * tr[k];
-        }
-        /* the return map: stick inside the cone, else slip (force: the
-           complex-step evaluations follow the branch the real one took) */
-        if (force ? force == 1 : creal(tt) <= creal(cp->mu * tN) * creal(cp->mu * tN)) { /* stick */
-            for (k = 0; k < 3; k++) tT[k] = tr[k];
-            if (W) /* elastic slip energy */
-                *W += 0.5 * creal(A) * (cp->kT > 0 ? cp->kT : cp->mu * creal(tN) / cp->s) * creal(g2);
-        } else { /* slip: Coulomb limit along the trial direction */
-            jamfe__cx tl = csqrt(tt);
-            for (k = 0; k < 3; k++) tT[k] = cp->mu * tN * tr[k] / tl;
-            if (W) /* the spring at its limit */
-                *W += cp->kT > 0 ? 0.5 * creal(A) * cp->mu * creal(tN) * cp->mu * creal(tN) / cp->kT
-                                 : 0.5 * creal(A) * cp->mu * creal(tN) * cp->s;
-            st = 2;
-        }
+        for (k = 0; k < 3; k++) tr[k] = lam[k] - ln * n[k] + (cp->kT > 0 ? cp->kT * gT[k] : cp->mu * tN / cp->s * gT[k]);
+        st = jamfe__friction_return_map(tr, cp->mu * tN, force, tT);
+        if (W && st == JAMFE_CONTACT_STICK) /* elastic slip energy */
+            *W += 0.5 * creal(A) * (cp->kT > 0 ? cp->kT : cp->mu * creal(tN) / cp->s) * creal(g2);
+        else if (W) /* the spring at its limit */
+            *W += cp->kT > 0 ? 0.5 * creal(A) * cp->mu * creal(tN) * cp->mu * creal(tN) / cp->kT
+                             : 0.5 * creal(A) * cp->mu * creal(tN) * cp->s;
         if (tT_out) {
             for (k = 0; k < 3; k++) tT_out[k] = creal(tT[k]);
             tT_out[3] = sqrt(creal(g2)); /* elastic slip */
@@ -4584,10 +4684,8 @@ static jamfe_result jamfe__contact_patches(jamfe_model *m, jamfe__cwork *c, cons
             d1[k] = m->mesh.X[3 * (size_t)fq[2] + k] - m->mesh.X[3 * (size_t)fq[0] + k];
             d2[k] = m->mesh.X[3 * (size_t)fq[3] + k] - m->mesh.X[3 * (size_t)fq[1] + k];
         }
-        z[0] = d1[1] * d2[2] - d1[2] * d2[1];
-        z[1] = d1[2] * d2[0] - d1[0] * d2[2];
-        z[2] = d1[0] * d2[1] - d1[1] * d2[0];
-        zl[f] = sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2]);
+        jamfe__cross3(d1, d2, z);
+        zl[f] = jamfe__norm3(z);
         for (k = 0; k < 3; k++) nu[3 * f + k] = zl[f] > 0 ? z[k] / zl[f] : 0;
     }
     for (f = 0; f < nf; f++) /* group the corners into surface points */
@@ -4794,17 +4892,15 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
             d1[k] = x2[k] - x0[k];
             d2[k] = x3[k] - x1[k];
         }
-        cr[0] = d1[1] * d2[2] - d1[2] * d2[1];
-        cr[1] = d1[2] * d2[0] - d1[0] * d2[2];
-        cr[2] = d1[0] * d2[1] - d1[1] * d2[0];
-        A = 0.5 * sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]); /* planar quad: half the diagonals' cross */
+        jamfe__cross3(d1, d2, cr);
+        A = 0.5 * jamfe__norm3(cr); /* planar quad: half the diagonals' cross */
         area += A;
         for (k = 0; k < 4; k++) {
             int sl, a;
             for (sl = mark[q[k]]; sl >= 0; sl = next[sl]) { /* a face of this node within 60 degrees */
                 const double *v = nsum + 3 * (size_t)sl;
                 double dot = v[0] * cr[0] + v[1] * cr[1] + v[2] * cr[2];
-                if (dot > 0.5 * sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * 2 * A) break; /* |cr| = 2 A */
+                if (dot > 0.5 * jamfe__norm3(v) * 2 * A) break; /* |cr| = 2 A */
             }
             if (sl < 0) {
                 sl = ns++;
@@ -4836,10 +4932,8 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
             t[0] = t[1] = t[2] = 0;
             continue;
         }
-        e[0] = na[1] * nb[2] - na[2] * nb[1];
-        e[1] = na[2] * nb[0] - na[0] * nb[2];
-        e[2] = na[0] * nb[1] - na[1] * nb[0];
-        el = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        jamfe__cross3(na, nb, e);
+        el = jamfe__norm3(e);
         for (i = 0; i < 3; i++) d += t[i] * (el > 0 ? e[i] / el : 0);
         for (i = 0; i < 3; i++) {
             t[i] -= d * (el > 0 ? e[i] / el : 0);
@@ -4938,14 +5032,12 @@ static void jamfe__contact_grid(jamfe_model *m, const jamfe_state *s, jamfe__cwo
             d1[k] = c->x[3 * (size_t)q[2] + k] - c->x[3 * (size_t)q[0] + k];
             d2[k] = c->x[3 * (size_t)q[3] + k] - c->x[3 * (size_t)q[1] + k];
         }
-        cr[0] = d1[1] * d2[2] - d1[2] * d2[1];
-        cr[1] = d1[2] * d2[0] - d1[0] * d2[2];
-        cr[2] = d1[0] * d2[1] - d1[1] * d2[0];
+        jamfe__cross3(d1, d2, cr);
         for (n = 0; n < 4; n++)
             for (k = 0; k < 3; k++) c->ns[3 * (size_t)c->fslave[4 * f + n] + k] += cr[k];
     }
     for (k = 0; k < m->n_slaves; k++) {
-        double *v = c->ns + 3 * (size_t)k, l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        double *v = c->ns + 3 * (size_t)k, l = jamfe__norm3(v);
         if (l > 0)
             for (n = 0; n < 3; n++) v[n] /= l;
     }
@@ -5082,11 +5174,8 @@ static int jamfe__try_facet(const jamfe_model *m, const jamfe__cwork *c, const d
     }
     /* facing surfaces only: a slave lies on its own surface's periodic
        continuation (same normal), which is not a contact partner */
-    nm[0] = t1[1] * t2[2] - t1[2] * t2[1];
-    nm[1] = t1[2] * t2[0] - t1[0] * t2[2];
-    nm[2] = t1[0] * t2[1] - t1[1] * t2[0];
-    dot = (nm[0] * c->ns[3 * k] + nm[1] * c->ns[3 * k + 1] + nm[2] * c->ns[3 * k + 2]) /
-          sqrt(nm[0] * nm[0] + nm[1] * nm[1] + nm[2] * nm[2]);
+    jamfe__cross3(t1, t2, nm);
+    dot = (nm[0] * c->ns[3 * k] + nm[1] * c->ns[3 * k + 1] + nm[2] * c->ns[3 * k + 2]) / jamfe__norm3(nm);
     if (!(dot < -0.3)) return 0;
     dist = 0;
     for (a = 0; a < 3; a++) dist += (p[a] - xc[a]) * (p[a] - xc[a]);
@@ -5180,10 +5269,11 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
     cp.kT = m->copt.friction == JAMFE_FRICTION_EXACT ? m->eps_n : 0.0;
     for (k = 0; k < m->n_slaves; k++) {
         static const int none[3] = {0, 0, 0};
-        int sn = m->slave[k], nl, npc, rn[3 * JAMFE__NLMAX], st, has_anchor;
+        int sn = m->slave[k], nl, npc, rn[3 * JAMFE__NLMAX], has_anchor;
+        jamfe_contact_status st;
         double D[3 * JAMFE__NLMAX][3], p[3], tN;
         jamfe__cx x[JAMFE__NLMAX][3], rc[3 * JAMFE__NLMAX];
-        c->stat[k] = 0;
+        c->stat[k] = JAMFE_CONTACT_OPEN;
         c->tN[k] = 0;
         for (i = 0; i < 3; i++) p[i] = c->x[3 * (size_t)sn + i];
         if (!jamfe__closest(m, c, F, k, p, rad, c->cur_f[k], c->cur_i[k], &c->cur_f[k], &c->cur_i[k], c->cur_xi + 2 * k)) {
@@ -5204,7 +5294,7 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
                                    has_anchor, s->c_xi + 2 * k, s->c_lam + 4 * k, 0, rc, &tN, NULL, W, c->tT + 4 * k);
         c->stat[k] = st;
         c->tN[k] = tN;
-        if (st == 0) continue;
+        if (st == JAMFE_CONTACT_OPEN) continue;
         for (i = 0; i < 3 * nl; i++) re[i] = creal(rc[i]);
         if (want_K || dH) { /* complex step, one local coordinate at a time */
             const double h = 1e-30;
@@ -5241,8 +5331,8 @@ static void jamfe__contact_commit(jamfe_model *m, jamfe_state *s)
         for (i = 0; i < 3; i++) p[i] = c->x[3 * (size_t)sn + i];
         s->c_stat[k] = st;
         s->c_tN[k] = c->tN[k];
-        if (st == 1 && s->c_facet[k] >= 0) continue; /* stick: the anchor stays */
-        if (st == 2 && m->copt.friction == JAMFE_FRICTION_EXACT) {
+        if (st == JAMFE_CONTACT_STICK && s->c_facet[k] >= 0) continue; /* stick: the anchor stays */
+        if (st == JAMFE_CONTACT_SLIP && m->copt.friction == JAMFE_FRICTION_EXACT) {
             /* exact stick while sliding: the multiplier holds the Coulomb
                traction and the anchor moves to the slave (no elastic slip) */
             for (i = 0; i < 3; i++) s->c_lam[4 * k + i] = c->tT[4 * k + i];
@@ -5254,8 +5344,8 @@ static void jamfe__contact_commit(jamfe_model *m, jamfe_state *s)
             }
             continue;
         }
-        if (st == 2) { /* slip: anchor at elastic slip s behind the slave */
-            double xan[3], gT[3], n[3], dn = 0, gl = 0, L[3];
+        if (st == JAMFE_CONTACT_SLIP) { /* slip: anchor at elastic slip s behind the slave */
+            double xan[3], n[3], L[3];
             jamfe__surf S;
             jamfe__cx xi2[2], xc3[3];
             jamfe__patch(m, c, F, s->c_facet[k], s->c_img[k], &S);
@@ -5275,19 +5365,11 @@ static void jamfe__contact_commit(jamfe_model *m, jamfe_state *s)
                     t1[i] = creal(t1c[i]);
                     t2[i] = creal(t2c[i]);
                 }
-                n[0] = t1[1] * t2[2] - t1[2] * t2[1];
-                n[1] = t1[2] * t2[0] - t1[0] * t2[2];
-                n[2] = t1[0] * t2[1] - t1[1] * t2[0];
-                nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+                jamfe__cross3(t1, t2, n);
+                nl = jamfe__norm3(n);
                 for (i = 0; i < 3; i++) n[i] /= nl;
             }
-            for (i = 0; i < 3; i++) dn += (p[i] - xan[i]) * n[i];
-            for (i = 0; i < 3; i++) {
-                gT[i] = p[i] - xan[i] - dn * n[i];
-                gl += gT[i] * gT[i];
-            }
-            gl = sqrt(gl);
-            for (i = 0; i < 3; i++) L[i] = p[i] - m->s_slip * gT[i] / gl;
+            jamfe__slip_anchor(p, xan, n, m->s_slip, L);
             if (jamfe__closest(m, c, F, k, L, rad, -1, 0, &f, &im, xi)) {
                 s->c_facet[k] = f;
                 s->c_img[k] = im;
@@ -5550,13 +5632,13 @@ static int jamfe__contact_augment(jamfe_model *m, jamfe_state *s)
     int k, i, exactT = m->copt.friction == JAMFE_FRICTION_EXACT, exactN = m->copt.normal == JAMFE_NORMAL_EXACT;
     if (!c) return 1;
     for (k = 0; k < m->n_slaves; k++) {
-        if (exactT && c->stat[k] == 1 && s->c_facet[k] >= 0 && c->tT[4 * k + 3] > slip) slip = c->tT[4 * k + 3];
+        if (exactT && c->stat[k] == JAMFE_CONTACT_STICK && s->c_facet[k] >= 0 && c->tT[4 * k + 3] > slip) slip = c->tT[4 * k + 3];
         if (exactN) dN += m->slave_area[k] * fabs(c->tN[k] - s->c_lam[4 * k + 3]);
         tmax += m->slave_area[k] * c->tN[k];
     }
     if (slip <= 1e-4 * m->s_slip && dN <= JAMFE__UZAWA * tmax) return 1;
     for (k = 0; k < m->n_slaves; k++) {
-        if (exactT && c->stat[k] == 1 && s->c_facet[k] >= 0)
+        if (exactT && c->stat[k] == JAMFE_CONTACT_STICK && s->c_facet[k] >= 0)
             for (i = 0; i < 3; i++) s->c_lam[4 * k + i] = c->tT[4 * k + i];
         if (exactN) s->c_lam[4 * k + 3] = c->tN[k];
     }
@@ -5576,8 +5658,8 @@ JAMFE_API void jamfe_contact_count(const jamfe_model *m, const jamfe_state *s, i
     int k;
     *stick = *slip = 0;
     for (k = 0; k < m->n_slaves && k < s->n_slaves; k++) {
-        *stick += s->c_stat[k] == 1;
-        *slip += s->c_stat[k] == 2;
+        *stick += s->c_stat[k] == JAMFE_CONTACT_STICK;
+        *slip += s->c_stat[k] == JAMFE_CONTACT_SLIP;
     }
 }
 
