@@ -55,8 +55,9 @@
      and released by its *_free function.
 
    TABLE OF CONTENTS
-     Search for "[S5]" to reach the implementation of section S5; its public
-     declarations are under "S5 API" in the first half of the file.
+     Search for a section's tag in square brackets (S5 in [ ], say) to reach
+     its implementation; its public declarations are under "S5 API" in the
+     first half of the file.
      S1  Version, configuration, allocation, result codes
      S2  Small tensors and vectors: det, inverse, products, cross products,
          the bilinear corner table, the complex type of the contact tangent
@@ -229,7 +230,7 @@ JAMFE_API jamfe_result jamfe_mesh_add_block(jamfe_mesh *m, int nx, int ny, int n
                                             int *first_node);
 /* Append nn nodes X[3 nn] and ne hexahedra hex[8 ne] (C3D8 order, indices
    0..nn-1 into the nodes appended here) of bodies body[ne] (NULL: body 0):
-   a mesh from any generator (examples/jamfe_inp.h reads Abaqus decks).
+   a mesh from any generator (cli/jamfe_inp_read.h reads Abaqus decks).
    JAMFE_ERR_ARG for an index out of range, a negative body or a
    non-finite coordinate (nothing is appended then). */
 JAMFE_API jamfe_result jamfe_mesh_add(jamfe_mesh *m, int nn, const double *X, int ne, const int *hex,
@@ -658,6 +659,16 @@ JAMFE_API jamfe_result jamfe_rve_constrain(jamfe_model *m, const jamfe_rve_info 
    is released with jamfe_model_free in every case. */
 JAMFE_API jamfe_result jamfe_rve_model(jamfe_model *m, const jamfe_rve_opts *ro, const jamfe_material *mat,
                                        const jamfe_contact_opts *co, double p, jamfe_rve_info *info, int *anchor);
+/* The free particles of a periodic cell (after jamfe_periodic): the groups
+   of bodies joined through the periodic ties that do not meet their own
+   image across x or y (fibres along z included), which translate and turn freely until contact holds them (Step C
+   then stops at once with a singular tangent). centre[i] receives a point
+   of particle i's centre line, moved into the cell (for the first max of
+   them); prismatic[i] (may be NULL) is 1 when the particle is a prism along
+   z, whose rotation about z jamfe_rve_constrain can lock from
+   jamfe_rve_info.centre (the CLI's --fibre). Returns the number of
+   particles, -1 when out of memory. */
+JAMFE_API int jamfe_find_particles(const jamfe_model *m, int max, double centre[][3], int *prismatic);
 /* Counts of slave nodes in contact: sticking and slipping. */
 JAMFE_API void jamfe_contact_count(const jamfe_model *m, const jamfe_state *s, int *stick, int *slip);
 /* Number of contact facets whose master surface is a smooth (Nagata) patch
@@ -2856,24 +2867,47 @@ JAMFE_API jamfe_result jamfe_check_tangent(jamfe_model *m, const jamfe_state *s,
    starting from the consistent predictor (prescribed increments applied
    through K_fp). Converged when |R| <= rtol f_ref and |du| <= utol |u - u_n|
    with f_ref the larger of the internal/reaction and applied force norms,
-   or when the correction has fallen to round-off (|du| <= 1e-12 |u|) with
-   |R| <= 1e-6 f_ref: the state cannot be improved in double precision, and
-   stats->last_residual reports the floor reached. With contact, a residual
-   below 1e-7 f_ref that no longer falls after 8 iterations (slaves flipping
-   between stick and slip, or facets at an edge) is accepted too, the worst
-   such floor reported in stats->worst_accepted.
-   A failed increment (iteration limit, inverted element, non-finite
-   residual) is restored and retried at a quarter of the size; easy
-   increments (<= 4 iterations) let the next grow by 1.5.
-   JAMFE_NEWTON_KEEP (the default; docs/theory.md 6.4) keeps the last LU,
-   across increments too (a chord iteration), from a predictor that
-   continues the last increment, while each step cuts |R| by 4 (at most 8
-   such steps; after one, rtol/1000 is asked, as a chord step lands just
-   below the tolerance where a Newton step lands far below). When kept
-   factors stop contracting, Newton takes over near the solution
-   (|R| <= 1e-6 f_ref); farther off the increment is repeated with full
-   Newton, and the next 1, 2, 4 ... 32 increments use it too.
+   or when the correction has fallen to round-off with a small residual:
+   the state cannot be improved in double precision, and
+   stats->last_residual reports the floor reached. With contact, a small
+   residual that no longer falls (slaves flipping between stick and slip,
+   or facets at an edge) is accepted too, the worst such floor reported in
+   stats->worst_accepted. A failed increment (iteration limit, inverted
+   element, non-finite residual) is restored and retried smaller; easy
+   increments let the next one grow.
+   The code reads in three parts: the Newton iteration of one increment
+   (jamfe__increment), the factor-reuse policy that decides when it
+   refactorises (jamfe__reuse_*, JAMFE_NEWTON_KEEP, the default;
+   docs/theory.md, "Kept factorisations"), and the increment control
+   (jamfe_solve_to). With JAMFE_NEWTON_FULL the policy always says
+   "factorise" and jamfe__increment is the textbook iteration.
    ======================================================================== */
+/* Convergence and failure tests of one increment */
+#define JAMFE__DU_ROUNDOFF 1e-12 /* |du| <= this x |u|: the correction no longer changes u's last digits ... */
+#define JAMFE__R_ROUNDOFF 1e-6   /* ... and |R| <= this x f_ref: converged at the round-off floor (nu -> 0.5) */
+#define JAMFE__FLOOR_ITER 8      /* contact switching floor: from this iteration on, ... */
+#define JAMFE__FLOOR_R 1e-7      /* ... a residual below this x f_ref ... */
+#define JAMFE__FLOOR_STALL 0.1   /* ... that fell by less than this factor over two iterations is accepted */
+#define JAMFE__DIVERGED 1e10     /* |R| above this x max(|R_0|, f_ref): the iterates have diverged */
+#define JAMFE__FREF_MIN 1e-6     /* f_ref >= this x E l^2: a force scale for an unloaded state */
+#define JAMFE__UREF_REL 1e-9     /* |Du| >= this x |u| and ... */
+#define JAMFE__UREF_ABS 1e-12    /* ... >= this x l: a displacement scale for a null increment */
+/* Increment control */
+#define JAMFE__LAMBDA_TOL 1e-12  /* an increment within this x its size of lambda_end ends there */
+#define JAMFE__CUTBACK 0.25      /* a failed increment is retried at this fraction of its size */
+#define JAMFE__GROW 1.5          /* after an easy increment the next grows by this factor ... */
+#define JAMFE__EASY 4            /* ... easy: at most this many iterations, */
+#define JAMFE__EASY_KEPT 8       /* or this many when kept factors were used (cheap iterations) */
+#define JAMFE__HARD 12           /* at least this many iterations: the next shrinks ... */
+#define JAMFE__SHRINK 0.7        /* ... by this factor */
+#define JAMFE__AUG_MAX 40        /* exact contact laws: at most this many multiplier updates */
+/* Factor reuse (JAMFE_NEWTON_KEEP) */
+#define JAMFE__KEEP_CONTRACT 0.25 /* a step with kept factors must cut |R| by 4 (a Newton step cuts it far more) */
+#define JAMFE__KEEP_STEPS 8       /* at most this many such steps in one increment */
+#define JAMFE__KEEP_RTOL 1e-3     /* rtol x this after one: a chord step lands just below the tolerance */
+#define JAMFE__KEEP_NEAR 1e-6     /* kept factors that stop contracting below this x f_ref: Newton finishes */
+#define JAMFE__KEEP_BACKOFF 32    /* after failures of kept factors, full Newton for 1, 2, 4 ... this many increments */
+
 static double jamfe__now(const jamfe_solver_opts *o)
 {
     return jamfe__clock(o->clock);
@@ -2939,19 +2973,138 @@ static jamfe_result jamfe__assemble_timed(jamfe_model *m, const jamfe_state *s, 
     return r;
 }
 
-/* One increment to lambda. On failure the state is garbage (the caller
-   restores it) and why[] says what went wrong; *iters = 0 on a failure of
-   the very first factorisation. */
+/* ---- The factor-reuse policy (JAMFE_NEWTON_KEEP) ----
+   Within an increment: the factors held (those of the last Newton step,
+   across increments too) are reused while each step with them cuts |R| by
+   JAMFE__KEEP_CONTRACT, at most JAMFE__KEEP_STEPS times. When they stop
+   contracting near the solution (a contact switched, the state stiffened),
+   Newton finishes the increment from there; farther off the iterates may be
+   lost, and the increment is repeated with full Newton (jamfe_solve_to),
+   the next 1, 2, 4 ... JAMFE__KEEP_BACKOFF increments too. */
+typedef struct jamfe__reuse {
+    int keep;      /* the policy is on (JAMFE_NEWTON_KEEP) */
+    int newton;    /* kept factors stopped contracting near the solution: Newton to the end */
+    int n_chord;   /* steps taken with kept factors that contracted */
+    double r_step; /* |R| before the last step */
+} jamfe__reuse;
+
+/* Assemble and factorise the tangent at this iteration? */
+static int jamfe__reuse_tangent(const jamfe__reuse *p, int factored) { return !p->keep || p->newton || !factored; }
+
+/* After a step with kept factors, at residual rn: 0 go on with them,
+   1 assemble the tangent here and continue with Newton, -1 give up (the
+   increment is repeated with full Newton). */
+static int jamfe__reuse_verdict(jamfe__reuse *p, double rn, double fref)
+{
+    if (!(rn > JAMFE__KEEP_CONTRACT * p->r_step || ++p->n_chord > JAMFE__KEEP_STEPS)) return 0;
+    if (rn > JAMFE__KEEP_NEAR * fref) return -1;
+    p->newton = 1;
+    return 1;
+}
+
+/* Across increments: the Newton mode of the next increment (full for a
+   while after kept factors failed), and the bookkeeping of a failure or a
+   success of kept factors. */
+static int jamfe__reuse_mode(jamfe__work *w, int newton)
+{
+    if (newton == JAMFE_NEWTON_KEEP && w->keep_wait > 0) {
+        w->keep_wait--;
+        return JAMFE_NEWTON_FULL;
+    }
+    return newton;
+}
+
+static void jamfe__reuse_failed(jamfe__work *w)
+{
+    w->keep_backoff = w->keep_backoff > 0 ? (w->keep_backoff < JAMFE__KEEP_BACKOFF ? 2 * w->keep_backoff
+                                                                                   : JAMFE__KEEP_BACKOFF)
+                                          : 1;
+    w->keep_wait = w->keep_backoff;
+}
+
+/* Force scale of the convergence test: internal/reaction forces, applied
+   nodal loads and the virtual points' loads V0 P. */
+static double jamfe__fref(const jamfe_model *m, const jamfe__work *w, const jamfe_state *s)
+{
+    int nn = m->mesh.n_nodes, c, k;
+    double fref, fe = 0.0, fp = 0.0;
+    for (c = 0; c < 3 * nn; c++) fe += s->f[c] * s->f[c];
+    for (k = 0; k < 9; k++) fp += m->V0 * m->V0 * s->P[k] * s->P[k];
+    fref = jamfe__norm(w->fint, 3 * nn);
+    fref = sqrt(fref * fref + fe + fp + jamfe__norm(w->fH, 9) * jamfe__norm(w->fH, 9));
+    if (fref < JAMFE__FREF_MIN * m->mat.E * m->lchar * m->lchar) fref = JAMFE__FREF_MIN * m->mat.E * m->lchar * m->lchar;
+    return fref;
+}
+
+/* Displacement scale: |u - u_n| (H scaled by l), bounded below; *unorm = |u|. */
+static double jamfe__uref(const jamfe_model *m, const jamfe__work *w, const jamfe_state *s, const double Hn[9],
+                          double *unorm)
+{
+    int nn = m->mesh.n_nodes, c, k;
+    double du = 0.0, tot = 0.0, uref;
+    for (c = 0; c < 3 * nn; c++) {
+        double d = s->u[c] - w->ubak[c];
+        du += d * d;
+        tot += s->u[c] * s->u[c];
+    }
+    for (k = 0; k < 9; k++) {
+        double d = (s->H[k] - Hn[k]) * m->lchar;
+        du += d * d;
+    }
+    uref = sqrt(du);
+    *unorm = sqrt(tot);
+    if (uref < JAMFE__UREF_REL * *unorm) uref = JAMFE__UREF_REL * *unorm;
+    if (uref < JAMFE__UREF_ABS * m->lchar) uref = JAMFE__UREF_ABS * m->lchar;
+    return uref;
+}
+
+/* Solve K dx = -R (factorising first when want_K), timed; with AUTO, a
+   sparse factorisation slower than LAPACK's switches the solver until the
+   next numbering (3D cells with wide separators). */
+static jamfe_result jamfe__newton_solve(jamfe_model *m, const jamfe_solver_opts *o, jamfe_solver_stats *st, int want_K)
+{
+    jamfe__work *w = (jamfe__work *)m->work;
+    int c, nt = w->n_eq + w->nb;
+    jamfe_result res;
+    for (c = 0; c < nt; c++) w->dx[c] = -w->R[c];
+    res = want_K ? jamfe__factor(m, o, st) : JAMFE_OK;
+    if (res == JAMFE_OK) {
+        double t = jamfe__now(o);
+        res = jamfe_linsys_resolve(&w->ls, w->dx);
+        if (st) {
+            st->t_factor_solve += jamfe__now(o) - t;
+            st->n_resolve += !want_K;
+        }
+    }
+    if (res == JAMFE_OK && want_K && w->req_kind == JAMFE_LINSOLVE_AUTO && w->kind == JAMFE_LINSOLVE_SPARSE) {
+        int k2;
+        w->sparse_flops = w->ls.flops;
+        k2 = jamfe__auto_kind(w->n_eq, w->nb, w->kl, w->sparse_flops);
+        if (k2 != JAMFE_LINSOLVE_SPARSE) {
+            jamfe_linsys_free(&w->ls);
+            w->kind = k2;
+            res = jamfe_linsys_init(&w->ls, w->n_eq, w->nb, k2, w->kl, w->ku, NULL);
+        }
+    }
+    return res;
+}
+
+/* One increment to lambda: the Newton iteration. On failure the state is
+   garbage (the caller restores it) and why[] says what went wrong; *iters
+   = 0 on a failure of the very first factorisation. extrapolate: with kept
+   factors, the free unknowns start along the last increment. */
 static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lambda,
                                      const jamfe_solver_opts *o, jamfe_solver_stats *st,
                                      int inc, int *iters, char *why, size_t wl, int extrapolate)
 {
     jamfe__work *w = (jamfe__work *)m->work;
     int nn = m->mesh.n_nodes, nt = w->n_eq + w->nb, c, k, it;
-    double dH[9], Hn[9], r0 = 0.0, dnorm = 0.0, t, rprev = 1e300, rlast = 1e300, rprev_step = 1e300;
-    int chord = 0, n_chord = 0; /* the last correction came from kept factors; their number */
-    int newton_rest = 0;        /* kept factors failed near the solution: Newton from here */
+    double dH[9], Hn[9], r0 = 0.0, dnorm = 0.0, rprev = 1e300, rlast = 1e300;
+    int chord = 0; /* the last correction came from kept factors */
+    jamfe__reuse pol = {0, 0, 0, 1e300};
     jamfe_result res;
+    pol.keep = o->newton == JAMFE_NEWTON_KEEP;
+    /* the prescribed increments (displacements, F) and the loads at lambda */
     for (c = 0; c < 3 * nn; c++) {
         w->dup[c] = m->fixed[c] ? m->u0[c] + lambda * (m->u_end[c] - m->u0[c]) - s->u[c] : 0.0;
         s->f[c] = m->f0[c] + lambda * (m->f_end[c] - m->f0[c]);
@@ -2965,24 +3118,20 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
     jamfe__contact_reset_hints(m); /* facet hints live within one increment: reproducible */
     /* KEEP: the tangent the last converged increment assembled at its end,
        not yet factorised (a failure leaves no factors: assembled below) */
-    if (o->newton == JAMFE_NEWTON_FULL || (!w->ls.factored && w->K_end && jamfe__factor(m, o, st) != JAMFE_OK))
-        w->ls.factored = 0;
+    if (!pol.keep || (!w->ls.factored && w->K_end && jamfe__factor(m, o, st) != JAMFE_OK)) w->ls.factored = 0;
     w->K_end = 0;
     for (it = 0;; it++) {
-        double rn, fref, uref, fe = 0.0, fp = 0.0;
-        /* KEEP: the tangent is assembled only when there are no factors to
-           reuse, or (below) when the last step with them did not contract */
-        int want_K = it < o->max_iter && (o->newton == JAMFE_NEWTON_FULL || newton_rest || !w->ls.factored);
+        double rn, fref, uref, unorm;
+        int conv, floor, want_K = it < o->max_iter && jamfe__reuse_tangent(&pol, w->ls.factored);
         /* the predictor: with a fresh tangent, its linear part K_fp du_p is
-           assembled at u_n (element by element, below); with kept factors
-           the prescribed increments are applied first and the residual at
+           assembled at u_n (element by element); with kept factors the
+           prescribed increments are applied first and the residual at
            u_n + du_p, which contains K_fp du_p to first order, drives the
            first correction (no element tangents needed) */
         int linear_pred = it == 0 && want_K;
         if (it == 0 && !linear_pred) {
             /* and the free unknowns continue along the last increment, scaled
-               to this one (a predictor only: the test of convergence is the
-               same) */
+               to this one (a predictor only: the convergence test is the same) */
             double a = extrapolate && w->v_state == s && w->v_lambda == s->lambda ? (lambda - s->lambda) / w->v_dl : 0.0;
             for (c = 0; c < 3 * nn; c++) s->u[c] += m->fixed[c] ? w->dup[c] : a * w->v[c];
             for (k = 0; k < 9; k++) s->H[k] += m->H_fixed[k] ? dH[k] : a * w->vH[k];
@@ -2994,12 +3143,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             for (c = 0; c < 3 * nn; c++) s->u[c] += w->dup[c];
             for (k = 0; k < 9; k++) s->H[k] += dH[k];
         }
-        /* reference force: reactions/internal forces and applied loads */
-        for (c = 0; c < 3 * nn; c++) fe += s->f[c] * s->f[c];
-        for (k = 0; k < 9; k++) fp += m->V0 * m->V0 * s->P[k] * s->P[k];
-        fref = jamfe__norm(w->fint, 3 * nn);
-        fref = sqrt(fref * fref + fe + fp + jamfe__norm(w->fH, 9) * jamfe__norm(w->fH, 9));
-        if (fref < 1e-6 * m->mat.E * m->lchar * m->lchar) fref = 1e-6 * m->mat.E * m->lchar * m->lchar;
+        fref = jamfe__fref(m, w, s);
         rn = nt > 0 ? jamfe__norm(w->R, nt) : 0.0;
         if (!isfinite(rn)) {
             snprintf(why, wl, "non-finite residual at iteration %d", it);
@@ -3009,35 +3153,22 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
         if (it > 1) rprev = rlast;
         rlast = rn;
         if (it > 0 || nt == 0) {
-            double du = 0.0, tot = 0.0;
-            for (c = 0; c < 3 * nn; c++) {
-                double d = s->u[c] - w->ubak[c];
-                du += d * d;
-                tot += s->u[c] * s->u[c];
-            }
-            for (k = 0; k < 9; k++) {
-                double d = (s->H[k] - Hn[k]) * m->lchar;
-                du += d * d;
-            }
-            uref = sqrt(du);
-            if (uref < 1e-9 * sqrt(tot)) uref = 1e-9 * sqrt(tot);
-            if (uref < 1e-12 * m->lchar) uref = 1e-12 * m->lchar;
+            uref = jamfe__uref(m, w, s, Hn, &unorm);
             if (o->log)
                 fprintf(o->log, "  inc %d lambda %.9g iter %d  |R|/f_ref %.3e  |du|/|Du| %.3e%s\n", inc,
                         lambda, it, rn / fref, dnorm / uref, chord ? "  (kept LU)" : "");
             if (st) st->last_residual = rn / fref;
-            /* Converged; or stalled at round-off: the correction no longer
-               changes u in its last digits and the residual is small (the
-               floor comes from the cancellation in grad u, e.g. at nu -> 0.5) */
-            int conv = nt == 0 || (rn <= o->rtol * (chord ? 1e-3 : 1.0) * fref && dnorm <= o->utol * uref) ||
-                       (dnorm <= 1e-12 * sqrt(tot) && rn <= 1e-6 * fref);
-            /* contact switching floor: with contact, after 8 iterations a
-               residual that has stopped falling below 1e-7 f_ref comes from
-               slaves flipping between stick and slip or between facets at an
-               edge; the state is accepted and the floor reported (after a
-               Newton step only: a step with kept factors contracts slowly
-               by design) */
-            int floor = !conv && m->n_slaves > 0 && it >= 8 && !chord && rn <= 1e-7 * fref && rn > 0.1 * rprev;
+            /* converged; or stalled at round-off: the correction no longer
+               changes u in its last digits and the residual is small */
+            conv = nt == 0 || (rn <= o->rtol * (chord ? JAMFE__KEEP_RTOL : 1.0) * fref && dnorm <= o->utol * uref) ||
+                   (dnorm <= JAMFE__DU_ROUNDOFF * unorm && rn <= JAMFE__R_ROUNDOFF * fref);
+            /* the contact switching floor: a small residual that has stopped
+               falling comes from slaves flipping between stick and slip or
+               between facets at an edge; the state is accepted and the floor
+               reported (after a Newton step only: a step with kept factors
+               contracts slowly by design) */
+            floor = !conv && m->n_slaves > 0 && it >= JAMFE__FLOOR_ITER && !chord && rn <= JAMFE__FLOOR_R * fref &&
+                    rn > JAMFE__FLOOR_STALL * rprev;
             if (conv || floor) {
                 if (floor && st && rn / fref > st->worst_accepted) st->worst_accepted = rn / fref;
                 *iters = it;
@@ -3047,52 +3178,27 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
                 snprintf(why, wl, "no convergence in %d iterations (|R|/f_ref = %.3e)", it, rn / fref);
                 return JAMFE_ERR_CONVERGENCE;
             }
-            if (rn > 1e10 * (r0 > fref ? r0 : fref)) {
+            if (rn > JAMFE__DIVERGED * (r0 > fref ? r0 : fref)) {
                 snprintf(why, wl, "residual diverged at iteration %d (|R|/f_ref = %.3e)", it, rn / fref);
                 return JAMFE_ERR_CONVERGENCE;
             }
-            if (!want_K && (rn > 0.25 * rprev_step || ++n_chord > 8)) {
-                /* the kept factors no longer contract the residual (the
-                   contact statuses changed, or the state moved too far), or
-                   too slowly. Near the solution (|R| <= 1e-6 f_ref: facets
-                   switching at an edge, a stiffer state) the tangent here
-                   finishes the increment; farther off, the iterates may be
-                   lost, and jamfe_solve_to repeats the increment with full
-                   Newton from its start */
-                if (rn > 1e-6 * fref) {
+            if (!want_K) {
+                int v = jamfe__reuse_verdict(&pol, rn, fref);
+                if (v < 0) {
                     snprintf(why, wl, "the kept factorisation did not contract the residual at iteration %d", it);
                     return JAMFE_ERR_CONVERGENCE;
                 }
-                want_K = newton_rest = 1;
-                res = jamfe__assemble_timed(m, s, 1, NULL, o, st, why, wl); /* same state: the same residual */
-                if (res != JAMFE_OK) return res;
-                w->K_end = 1;
+                if (v > 0) { /* Newton from here: the tangent at this state (the same residual) */
+                    want_K = 1;
+                    res = jamfe__assemble_timed(m, s, 1, NULL, o, st, why, wl);
+                    if (res != JAMFE_OK) return res;
+                    w->K_end = 1;
+                }
             }
         }
-        rprev_step = rn;
-        for (c = 0; c < nt; c++) w->dx[c] = -w->R[c];
-        res = want_K ? jamfe__factor(m, o, st) : JAMFE_OK;
-        if (res == JAMFE_OK) {
-            t = jamfe__now(o);
-            res = jamfe_linsys_resolve(&w->ls, w->dx);
-            if (st) {
-                st->t_factor_solve += jamfe__now(o) - t;
-                st->n_resolve += !want_K;
-            }
-        }
+        pol.r_step = rn;
+        res = jamfe__newton_solve(m, o, st, want_K);
         chord = !want_K;
-        if (res == JAMFE_OK && want_K && w->req_kind == JAMFE_LINSOLVE_AUTO && w->kind == JAMFE_LINSOLVE_SPARSE) {
-            /* sparse slower than LAPACK for this pattern (3D cells with wide
-               separators): LAPACK until the next numbering */
-            int k2;
-            w->sparse_flops = w->ls.flops;
-            k2 = jamfe__auto_kind(w->n_eq, w->nb, w->kl, w->sparse_flops);
-            if (k2 != JAMFE_LINSOLVE_SPARSE) {
-                jamfe_linsys_free(&w->ls);
-                w->kind = k2;
-                res = jamfe_linsys_init(&w->ls, w->n_eq, w->nb, k2, w->kl, w->ku, NULL);
-            }
-        }
         if (res != JAMFE_OK) {
             snprintf(why, wl, "linear solve at iteration %d: %s%s", it, jamfe_result_string(res),
                      res == JAMFE_ERR_SINGULAR ? " (an unconstrained rigid-body mode?)" : "");
@@ -3157,7 +3263,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     while (s->lambda < lambda_end) {
         double dl = s->dlambda, target;
         int its = 0, its_aug = 0, truncated = 0, resolves0 = st->n_resolve;
-        if (s->lambda + dl >= lambda_end - 1e-12 * dl) {
+        if (s->lambda + dl >= lambda_end - JAMFE__LAMBDA_TOL * dl) {
             dl = lambda_end - s->lambda;
             truncated = 1;
         }
@@ -3171,13 +3277,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
         memcpy(fb, s->f, sizeof(double) * n3);
         memcpy(Hb, s->H, sizeof Hb);
         memcpy(Pb, s->P, sizeof Pb);
-        /* KEEP: after kept factors failed, the next increments use full
-           Newton, 1, 2, 4, ... 32 of them as the failures repeat (a hard
-           stretch of the path), until kept factors succeed again */
-        if (newton == JAMFE_NEWTON_KEEP && w->keep_wait > 0) {
-            w->keep_wait--;
-            o.newton = JAMFE_NEWTON_FULL;
-        }
+        o.newton = jamfe__reuse_mode(w, newton);
         r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &its, why, sizeof why, 1);
         if (r != JAMFE_OK && o.newton == JAMFE_NEWTON_KEEP &&
             (r == JAMFE_ERR_CONVERGENCE || r == JAMFE_ERR_SINGULAR || r == JAMFE_ERR_INVERTED)) {
@@ -3187,8 +3287,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             if (o.log) fprintf(o.log, "  retry with full Newton at lambda %.9g: %s\n", s->lambda, why);
             jamfe__restore(w, s, n3, fb, Hb, Pb);
             w->K_end = 0;
-            w->keep_backoff = w->keep_backoff > 0 ? (w->keep_backoff < 32 ? 2 * w->keep_backoff : 32) : 1;
-            w->keep_wait = w->keep_backoff;
+            jamfe__reuse_failed(w);
             o.newton = JAMFE_NEWTON_FULL;
             r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &its, why, sizeof why, 0);
         } else if (r == JAMFE_OK && o.newton == JAMFE_NEWTON_KEEP) {
@@ -3201,13 +3300,14 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
                the multipliers take the converged tractions and Newton is
                repeated until they no longer change (S13 jamfe__contact_augment) */
             int aug, it2 = 0;
-            for (aug = 0; aug < 40 && r == JAMFE_OK; aug++) {
+            for (aug = 0; aug < JAMFE__AUG_MAX && r == JAMFE_OK; aug++) {
                 if (jamfe__contact_augment(m, s)) break;
                 r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &it2, why, sizeof why, 0);
                 its_aug += it2; /* (not counted for the increment size: a cost of the law, not of the step) */
             }
-            if (r == JAMFE_OK && aug == 40) {
-                snprintf(why, sizeof why, "augmented Lagrangian: the multipliers did not settle in 40 updates");
+            if (r == JAMFE_OK && aug == JAMFE__AUG_MAX) {
+                snprintf(why, sizeof why, "augmented Lagrangian: the multipliers did not settle in %d updates",
+                         JAMFE__AUG_MAX);
                 r = JAMFE_ERR_CONVERGENCE;
             }
         }
@@ -3222,9 +3322,8 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             jamfe__contact_commit(m, s); /* friction history: the return map's anchors */
             if (its + its_aug > st->max_iter_inc) st->max_iter_inc = its + its_aug;
             if (!truncated || dl >= s->dlambda) {
-                /* easy: 4 Newton iterations, or 8 with kept factors (cheap) */
-                if (its <= (st->n_resolve > resolves0 ? 8 : 4)) s->dlambda = dl * 1.5;
-                else if (its >= 12) s->dlambda = dl * 0.7;
+                if (its <= (st->n_resolve > resolves0 ? JAMFE__EASY_KEPT : JAMFE__EASY)) s->dlambda = dl * JAMFE__GROW;
+                else if (its >= JAMFE__HARD) s->dlambda = dl * JAMFE__SHRINK;
                 if (s->dlambda > o.dlam_max) s->dlambda = o.dlam_max;
             }
             continue;
@@ -3242,7 +3341,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
         w->ls.factored = w->K_end = 0; /* factors of a state that failed: the retry starts from its tangent */
         w->v_state = NULL;             /* and from u_n */
         if (o.log) fprintf(o.log, "  cutback at lambda %.9g (increment %.3g): %s\n", s->lambda, dl, why);
-        s->dlambda = 0.25 * dl;
+        s->dlambda = JAMFE__CUTBACK * dl;
         if (s->dlambda < o.dlam_min) {
             r = jamfe__fail(m, JAMFE_ERR_CONVERGENCE,
                             "stopped at lambda = %.9g: increment fell below %g (%s)", s->lambda,
@@ -5408,6 +5507,130 @@ static int jamfe__node_at(const jamfe_model *m, const double X[3], double *dist)
     }
     *dist = sqrt(bd);
     return best;
+}
+
+/* Is cluster c (bodies with cl[b] == c, unwrapped by off) prismatic along z:
+   every node's (x, y) is found again on the lowest and on the highest z
+   level of the cluster? */
+static int jamfe__prismatic(const jamfe_model *m, const int *nbody, const int *cl, const double *off, int c)
+{
+    int nn = m->mesh.n_nodes, i, j, lev;
+    double tol = 1e-6 * m->lchar, z[2] = {1e300, -1e300};
+#define JAMFE__UX(n, k) (m->mesh.X[3 * (size_t)(n) + (k)] + off[3 * nbody[n] + (k)])
+    for (i = 0; i < nn; i++)
+        if (nbody[i] >= 0 && cl[nbody[i]] == c) {
+            if (JAMFE__UX(i, 2) < z[0]) z[0] = JAMFE__UX(i, 2);
+            if (JAMFE__UX(i, 2) > z[1]) z[1] = JAMFE__UX(i, 2);
+        }
+    if (!(z[1] - z[0] > tol)) return 0;
+    for (i = 0; i < nn; i++) {
+        if (nbody[i] < 0 || cl[nbody[i]] != c) continue;
+        for (lev = 0; lev < 2; lev++) {
+            for (j = 0; j < nn; j++)
+                if (nbody[j] >= 0 && cl[nbody[j]] == c && fabs(JAMFE__UX(j, 2) - z[lev]) <= tol &&
+                    fabs(JAMFE__UX(j, 0) - JAMFE__UX(i, 0)) <= tol && fabs(JAMFE__UX(j, 1) - JAMFE__UX(i, 1)) <= tol)
+                    break;
+            if (j == nn) return 0;
+        }
+    }
+#undef JAMFE__UX
+    return 1;
+}
+
+/* ---- Free particles of a user's cell ----
+   A body of a periodic cell is held against turning about z by its
+   periodic ties only when it meets its own image across x or y (a layer
+   spanning the cell is tied to itself one period along x). Bodies joined
+   through the ties into a piece that is finite in x and y (the four
+   quarter blocks of a fibre cut by the cell boundary; the fibre meets its
+   own image along z only) form a particle that translates and, if
+   prismatic along z, turns about z freely until contact holds it: in
+   Step C, before the gaps close, the tangent is singular. The built-in arrays lock these modes
+   (jamfe_rve_constrain, from jamfe_rve_info.centre); this finds the
+   particles of any cell, so that a user's deck can be locked the same way.
+   Bodies are unwrapped through the ties (a tie n -> rep(n) across the cell
+   boundary places rep's body at the shift X_n - X_rep); a body reached
+   twice with shifts that differ in x or y belongs to an infinite piece. */
+JAMFE_API int jamfe_find_particles(const jamfe_model *m, int max, double centre[][3], int *prismatic)
+{
+    int nb = m->mesh.n_bodies, nn = m->mesh.n_nodes, b, n, e, k, np = 0, head, tail;
+    int *nbody = (int *)jamfe__calloc((size_t)nn, sizeof(int));
+    int *cl = (int *)jamfe__calloc((size_t)nb, sizeof(int)), *queue = (int *)jamfe__calloc((size_t)nb, sizeof(int));
+    double *off = (double *)jamfe__calloc(3 * (size_t)nb, sizeof(double));
+    unsigned char *inf = (unsigned char *)jamfe__calloc((size_t)nb, 1);
+    double tol = 1e-6 * m->lchar;
+    if (!nbody || !cl || !queue || !off || !inf) {
+        np = -1;
+        goto done;
+    }
+    for (n = 0; n < nn; n++) nbody[n] = -1;
+    for (e = 0; e < m->mesh.n_hex; e++)
+        for (k = 0; k < 8; k++) nbody[m->mesh.hex[8 * (size_t)e + k]] = m->mesh.body[e];
+    for (b = 0; b < nb; b++) cl[b] = -1;
+    for (b = 0; b < nb; b++) {
+        int c = b, ok = 1;
+        double sx = 0, sy = 0, cnt = 0, zmin = 1e300;
+        if (cl[b] >= 0) continue;
+        cl[b] = c; /* a cluster is named after its first body */
+        head = tail = 0;
+        queue[tail++] = b;
+        while (head < tail) { /* breadth-first through the ties (a pass over the nodes per body: cells are small) */
+            int a = queue[head++];
+            for (n = 0; n < nn; n++) {
+                int r = m->rep[n], ba = nbody[n], bb = nbody[r], from, to;
+                double d[3], sgn;
+                if (r == n || ba < 0 || bb < 0 || (ba != a && bb != a)) continue;
+                from = ba == a ? ba : bb;
+                to = ba == a ? bb : ba;
+                sgn = ba == a ? 1.0 : -1.0; /* rep's body sits at X_n - X_rep from n's */
+                for (k = 0; k < 3; k++)
+                    d[k] = off[3 * from + k] + sgn * (m->mesh.X[3 * (size_t)n + k] - m->mesh.X[3 * (size_t)r + k]);
+                if (cl[to] < 0) {
+                    cl[to] = c;
+                    for (k = 0; k < 3; k++) off[3 * to + k] = d[k];
+                    queue[tail++] = to;
+                } else if (fabs(d[0] - off[3 * to]) + fabs(d[1] - off[3 * to + 1]) > tol) {
+                    ok = 0; /* met its own image across x or y: part of an infinite piece (a layer) */
+                } /* (its image along z only: a fibre, infinite along z, still free to turn about z) */
+            }
+        }
+        if (!ok) {
+            for (k = 0; k < tail; k++) inf[queue[k]] = 1;
+            continue;
+        }
+        /* a particle: its centre line through the mean of its nodes, unwrapped */
+        for (n = 0; n < nn; n++) {
+            int bn = nbody[n];
+            if (bn < 0 || cl[bn] != c) continue;
+            sx += m->mesh.X[3 * (size_t)n] + off[3 * bn];
+            sy += m->mesh.X[3 * (size_t)n + 1] + off[3 * bn + 1];
+            if (m->mesh.X[3 * (size_t)n + 2] + off[3 * bn + 2] < zmin) zmin = m->mesh.X[3 * (size_t)n + 2] + off[3 * bn + 2];
+            cnt++;
+        }
+        if (np < max) {
+            double X[3], Ai[9], xi[3];
+            X[0] = sx / cnt;
+            X[1] = sy / cnt;
+            X[2] = zmin;
+            /* back into the cell: fractional coordinates in [0, 1) (a centre on
+               a cell corner stays there) */
+            if (jamfe_inv3(m->A, Ai) != 0) {
+                for (k = 0; k < 3; k++) xi[k] = Ai[3 * k] * X[0] + Ai[3 * k + 1] * X[1] + Ai[3 * k + 2] * X[2];
+                for (k = 0; k < 3; k++) xi[k] -= floor(xi[k] + 1e-9);
+                for (k = 0; k < 3; k++) X[k] = m->A[3 * k] * xi[0] + m->A[3 * k + 1] * xi[1] + m->A[3 * k + 2] * xi[2];
+            }
+            for (k = 0; k < 3; k++) centre[np][k] = fabs(X[k]) < 1e-9 * m->lchar ? 0.0 : X[k]; /* round-off of the mean */
+            if (prismatic) prismatic[np] = jamfe__prismatic(m, nbody, cl, off, c);
+        }
+        np++;
+    }
+done:
+    JAMFE_FREE(nbody);
+    JAMFE_FREE(cl);
+    JAMFE_FREE(queue);
+    JAMFE_FREE(off);
+    JAMFE_FREE(inf);
+    return np;
 }
 
 /* Exact reference normals of the built-in fibre arrays at every node: the
