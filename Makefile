@@ -1,6 +1,6 @@
 # jamfe - build, test, verify, benchmark, install.
 #
-#   make              build the examples (build/gcc/...)
+#   make              build the CLI (cli/, build/jamfe) and the examples (build/gcc/...)
 #   make test         install missing Debian packages (as root), build the tests
 #                     with gcc and clang, run them; last line "N passed, N failed"
 #   make test SAN=1   the same under AddressSanitizer + UndefinedBehaviorSanitizer
@@ -58,8 +58,9 @@ PKG_CHECK   = $(PKG_TEST) valgrind cppcheck clang-tidy
 PKG_FIGURES = $(PKG_TEST) gnuplot-nox
 
 TEST_SRC    = $(wildcard tests/test_*.c)
-EXAMPLES    = $(filter-out jamfe,$(patsubst examples/%.c,%,$(wildcard examples/*.c)))
+EXAMPLES    = $(patsubst examples/%.c,%,$(wildcard examples/*.c))
 HDR         = jamfe.h
+INP_HDR     = cli/jamfe_inp_read.h cli/jamfe_inp_write.h
 
 .PHONY: all test valgrind verify bench matrix matrix-lapack figures crosscheck lint fuzz check install uninstall clean deps-build deps-test deps-check deps-figures
 
@@ -108,14 +109,14 @@ $(BUILD)/%/.dir:
 $(BUILD)/gcc/%: examples/%.c $(HDR) | $(BUILD)/gcc/.dir
 	gcc $(CSTD) $(OPT) -I. $< -o $@ $(LIBS)
 
-# the command-line program of spec section 8
-$(BUILD)/jamfe: examples/jamfe.c examples/jamfe_inp.h $(HDR) | $(BUILD)/gcc/.dir
+# the command-line program (cli/: jamfe.c and its deck reader and writer)
+$(BUILD)/jamfe: cli/jamfe.c $(INP_HDR) $(HDR) | $(BUILD)/gcc/.dir
 	gcc $(CSTD) $(OPT) $(SPARSE) -I. $< -o $@ $(SPARSE_LIBS) $(LIBS)
 
-$(BUILD)/gcc/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c examples/jamfe_inp.h $(HDR) | $(BUILD)/gcc/.dir
+$(BUILD)/gcc/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c $(INP_HDR) $(HDR) | $(BUILD)/gcc/.dir
 	gcc $(CSTD) $(OPT) -I. -Itests tests/impl.c $(TEST_SRC) -o $@ $(GSL) $(LIBS)
 
-$(BUILD)/clang/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c examples/jamfe_inp.h $(HDR) | $(BUILD)/clang/.dir
+$(BUILD)/clang/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c $(INP_HDR) $(HDR) | $(BUILD)/clang/.dir
 	clang $(CSTD) $(OPT) $(SPARSE) -I. -Itests tests/impl.c $(TEST_SRC) -o $@ $(GSL) $(SPARSE_LIBS) $(LIBS)
 
 # Both compilers build and run the suite (clang with the sparse backend when

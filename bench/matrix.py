@@ -282,7 +282,7 @@ def git_info(rev=""):
                        "held" % rev
     commit = sh(["git", "rev-parse", "--short", "HEAD"]) or "unknown"
     dirty_all = sh(["git", "status", "--porcelain", "--untracked-files=no"])
-    src = ["jamfe.h", "examples/jamfe.c", "examples/jamfe_inp.h", "Makefile"]
+    src = ["jamfe.h", "cli/", "Makefile"]  # cli/: jamfe.c, jamfe_inp_read.h, jamfe_inp_write.h
     dirty_src = sh(["git", "status", "--porcelain", "--untracked-files=no", "--"] + src)
     if not dirty_all:
         dirty = "clean tree"
@@ -290,7 +290,7 @@ def git_info(rev=""):
         files = ", ".join(l[3:] for l in dirty_src.splitlines())
         dirty = "dirty tree; the CLI's sources differ from the commit (%s)" % files
     else:
-        dirty = "dirty tree, but not in the CLI's sources (jamfe.h, examples/jamfe.c, examples/jamfe_inp.h, Makefile)"
+        dirty = "dirty tree, but not in the CLI's sources (%s)" % ", ".join(src)
     return commit, dirty
 
 

@@ -59,7 +59,7 @@ command -v python3 >/dev/null 2>&1 || { echo "crosscheck: python3 is required" >
 # sources may still come from others), and a copy that another build during
 # the run cannot change
 mkdir -p "$OUT"
-make -C "$root" -W examples/jamfe_inp.h build/jamfe >/dev/null
+make -C "$root" -W cli/jamfe_inp_write.h build/jamfe >/dev/null
 jamfe="$OUT/jamfe"
 cp "$root/build/jamfe" "$jamfe"
 export OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1
@@ -71,7 +71,7 @@ if "$jamfe" --help 2>&1 | grep -q -- '--surface'; then surface="--surface facete
 # counted in the interval it closes)
 now() { date +%s.%N; }
 rev=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo "?")
-dirty=$(git -C "$root" status --porcelain -- jamfe.h examples 2>/dev/null | head -1)
+dirty=$(git -C "$root" status --porcelain -- jamfe.h cli 2>/dev/null | head -1)
 
 summary="$OUT/summary.md"
 {

@@ -1,7 +1,7 @@
 /* snapshot - mesh pictures for the figures (Fig. 2d, the RVE sketches of
    Figs. 3c/4a and 5c/6a), drawn from the computed meshes.
 
-   Builds the same RVE model as the CLI (examples/jamfe.c, build()), brings it
+   Builds the same RVE model as the CLI (cli/jamfe.c, build()), brings it
    to the end of Step C (computed, or read from a CLI restart file with
    --state), optionally runs modes from there, and writes the bodies'
    boundary faces as gnuplot polygon data: one quad per block of four lines
@@ -244,7 +244,7 @@ static int write_faces(const char *path, const char *header, const jamfe_model *
     return 0;
 }
 
-/* The model of the CLI's build() (examples/jamfe.c), same defaults. */
+/* The model of the CLI's build() (cli/jamfe.c), same defaults. */
 static jamfe_result build(const opts *o, jamfe_model *m, jamfe_rve_info *info, int *anchor)
 {
     jamfe_material mat = {2e9, 0.42};

@@ -1,4 +1,4 @@
-/* The command-line program (spec section 8): options, exit codes, CSV. */
+/* The command-line program (docs/conventions.md 8): options, exit codes, CSV. */
 #define _POSIX_C_SOURCE 200809L
 #include <signal.h>
 #include <stdlib.h>
@@ -149,6 +149,23 @@ static void mesh_file(char *out, size_t len)
     rc = run(a1, out, len);
     th_check(rc == 2 && strstr(out, "periods along lattice vector a2"), "cli --mesh-file with a wrong lattice: exit 2",
              "exit %d: %.160s", rc, out);
+    /* a user's square fibre cell of four quarter blocks (the exported square
+       array): without --fibre its fibre turns freely and Step C is singular;
+       the CLI names the particle and the option, which then works */
+    snprintf(a1, sizeof a1, "--geometry square --R 0.5 --mesh 2 --mode xy --quiet --export-inp %s", deck);
+    rc = run(a1, out, len);
+    snprintf(a1, sizeof a1, "--mesh-file %s --lattice 0.00202,0.00202,0.0005 --gap 2e-5,2e-5,0 --mode xy "
+             "--strain 0.001 --points 1 --quiet", deck);
+    rc |= run(a1, out, len) != 3;
+    th_check(rc == 0 && strstr(out, "1 free particle") && strstr(out, "turn about z") &&
+                 strstr(out, "lock it as the built-in arrays do with: --fibre 0,0,0"),
+             "cli --mesh-file, a fibre of four quarter blocks without --fibre: exit 3, the particle and its --fibre named",
+             "%.300s", out);
+    snprintf(a1, sizeof a1, "--mesh-file %s --lattice 0.00202,0.00202,0.0005 --gap 2e-5,2e-5,0 --fibre 0,0,0 "
+             "--mode xy --strain 0.001 --points 1 --quiet", deck);
+    rc = run(a1, out, len);
+    th_check(rc == 0 && sxy_rows(out, a, 1) == 1 && a[0] > 0, "cli --mesh-file: ... and with the --fibre it names, Step D runs",
+             "exit %d, s_xy %.6g", rc, a[0]);
     f = fopen(deck, "w");
     if (f) {
         fputs("*NODE\n1, 0, 0, 0\n*ELEMENT, TYPE=C3D8\n1, 1, 2, 3, 4, 5, 6, 7, 8\n", f);

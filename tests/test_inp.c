@@ -1,8 +1,8 @@
-/* The Abaqus/CalculiX deck reader (examples/jamfe_inp.h, jamfe --mesh-file):
+/* The Abaqus/CalculiX deck reader (cli/jamfe_inp_read.h, jamfe --mesh-file):
    what it reads, and every error class with its line number. */
 #include <string.h>
 #include "harness.h"
-#include "examples/jamfe_inp.h"
+#include "cli/jamfe_inp_read.h"
 
 /* Two unit cubes side by side along x (nodes 1-12, numbered 900001... in
    the second case to check sparse numbers), as two element sets. */
@@ -130,6 +130,6 @@ void test_inp(void)
         jamfe_mesh_free(&me);
         free(t);
     }
-    (void)jamfe_inp_write; /* the writer is tested through the CLI */
+    /* (the writer, cli/jamfe_inp_write.h: tests/test_inp_images.c and the CLI) */
     (void)jamfe_inp_surfaces;
 }

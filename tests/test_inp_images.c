@@ -1,4 +1,4 @@
-/* The exported deck's periodic images and contact pairs (examples/jamfe_inp.h,
+/* The exported deck's periodic images and contact pairs (cli/jamfe_inp_write.h,
    jamfe --export-inp): image nodes are the lattice copies x + L of their
    originals, tied through the node map; no two deck nodes are the same
    point of the super-cell; every interface is on one side only (one pass);
@@ -7,7 +7,8 @@
    the master cell. CalculiX itself is not needed (crosscheck/run.sh runs it). */
 #include <string.h>
 #include "harness.h"
-#include "examples/jamfe_inp.h"
+#include "cli/jamfe_inp_read.h" /* the deck read back */
+#include "cli/jamfe_inp_write.h"
 
 static int facet_has(const jamfe_model *m, int f, int node)
 {

@@ -18,6 +18,8 @@ void test_hertz(void);
 void test_tutorials(void);
 void test_inp(void);
 void test_inp_images(void);
+void test_repo(void);
+void test_particles(void);
 
 int main(int argc, char **argv)
 {
@@ -32,6 +34,7 @@ int main(int argc, char **argv)
     test_solver();
     test_periodic();
     test_geometry();
+    test_particles();
     test_contact();
     test_smooth();
     test_hertz();
@@ -39,6 +42,7 @@ int main(int argc, char **argv)
     test_inp_images();
     test_cli();
     test_tutorials();
+    test_repo();
     printf("%d passed, %d failed\n", th_pass, th_fail);
     return th_fail != 0;
 }

@@ -1,14 +1,14 @@
-/* libFuzzer target: the option parser of the CLI (examples/jamfe.c,
+/* libFuzzer target: the option parser of the CLI (cli/jamfe.c,
    parse) on arbitrary argument vectors (make fuzz). The input is split at
    NUL bytes and newlines into argv[1..]. parse must return 0, the
    help/version code or exit status 2, and leave options inside their
    documented ranges when it accepts them; it runs nothing. */
-#define _POSIX_C_SOURCE 200809L /* before any header, as examples/jamfe.c itself */
+#define _POSIX_C_SOURCE 200809L /* before any header, as cli/jamfe.c itself */
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #define main jamfe_cli_main /* the CLI's main is not the fuzzer's */
-#include "examples/jamfe.c"
+#include "cli/jamfe.c"
 #undef main
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

@@ -1,5 +1,5 @@
 /* libFuzzer target: the Abaqus deck reader of `jamfe --mesh-file`
-   (examples/jamfe_inp.h) on arbitrary bytes (make fuzz). Any input must
+   (cli/jamfe_inp_read.h) on arbitrary bytes (make fuzz). Any input must
    give a mesh or an error message with a line number, never a crash, a
    leak or a message without "deck:<line>:". A mesh that reads goes on
    through jamfe_model_init and jamfe_periodic (unit box lattice), which must
@@ -10,7 +10,7 @@
 #include <string.h>
 #define JAMFE_IMPLEMENTATION
 #include "jamfe.h"
-#include "examples/jamfe_inp.h"
+#include "cli/jamfe_inp_read.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -35,6 +35,5 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         jamfe_inp_mesh_free(&im);
     }
     jamfe_mesh_free(&me);
-    (void)jamfe_inp_write;
     return 0;
 }
