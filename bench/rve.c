@@ -9,7 +9,7 @@
        ./build/gcc/bench_rve 8         # also the 2x mesh (slow: minutes)
 
    Each row: Step C, then mode xy (layers, square) or zz (staggered: its
-   in-plane shear stops early, docs/theory.md 13.5) to 0.002 in 4 points,
+   in-plane shear stops early, docs/theory.md 12.5) to 0.002 in 4 points,
    with kept factorisations (JAMFE_NEWTON_KEEP, the default) and with full
    Newton; then the layers in xy to 0.01 in 100 points, the CalculiX
    comparison of crosscheck/ (fac: factorisations, res: solves with kept

@@ -4,9 +4,9 @@
    node on a "+" face of the cell to its partner on the "-" face,
        u(a) - u(b) = (F - I) (X(a) - X(b))          (paper Eq. 1),
    and makes the 9 components of H = F - I unknowns: the "virtual points"
-   (docs/theory.md sections 10.1-10.2). Their reactions, divided by the cell
+   (docs/theory.md sections 5.2-5.3). Their reactions, divided by the cell
    volume V0, are exactly the homogenised nominal stress s = (1/V0) dW/dF
-   (section 10.3). Here the cell is one homogeneous 2t x 2t x 2t block
+   (section 5.5). Here the cell is one homogeneous 2t x 2t x 2t block
    (JAMFE_RVE_BLOCK, no contact), so s must be the material's own stress:
      simple shear     F = I + g e_x (x) e_y   ->  s_xy = G g,  G = E / (2 (1 + nu))
      uniaxial strain  F = I + e e_y (x) e_y   ->  s_yy = M e,  M = E (1 - nu) / ((1 + nu)(1 - 2 nu))

@@ -1,14 +1,14 @@
 /* Tutorial 3 - two blocks pressed together and sheared: yield at mu p.
 
-   The layered RVE (JAMFE_RVE_LAYERS; docs/theory.md section 9b) holds two
+   The layered RVE (JAMFE_RVE_LAYERS; docs/theory.md section 4.2) holds two
    blocks stacked in y, separated by a gap delta = t/50. Through the periodic
    boundary, block 0's bottom and block 1's top are one layer, so the cell
    is an infinite stack with one contact interface per layer. The load path:
      Step C  close the gap and apply the vacuum pressure as the nominal
-             stress -p I on the virtual points (sections 11.1, 12.5);
+             stress -p I on the virtual points (sections 7.1, 7.2);
      Step D  mode xy: F = F^d . F^h with F^d = I + a e_x (x) e_y, i.e. the
-             upper layer slides over the lower one (section 11.2).
-   With exact stick (augmented Lagrangian, section 12.3c) the layers first
+             upper layer slides over the lower one (section 7.4).
+   With exact stick (augmented Lagrangian, section 6.5) the layers first
    shear elastically with slope G; once the interface shear reaches the
    Coulomb limit mu x (contact pressure) they slide and the stress stays on
    a plateau: the "yield point" of the paper. The checked number is the

@@ -1,7 +1,7 @@
 /* Tutorial 4 - the layered RVE through Step C and Step D, with a restart file.
 
-   The paper's load path on its first geometry (spec section 4; docs/theory.md
-   sections 11 and 12.5):
+   The paper's load path on its first geometry (docs/conventions.md 6; docs/theory.md
+   sections 7.1 and 7.2):
      Step C  the gap delta = t/50 between the layers is closed under
              displacement control, then the dead nominal stress -p I is
              applied through the virtual points. Result: F^h. The cell is
@@ -13,8 +13,8 @@
      Step D  modes F = F^d . F^h from the state read back:
              xz (in-plane shear, no sliding): slope rho G, rho = t / (t + delta);
              yy < 1 (squeeze the stack):     slope M in series with the
-                 normal penalty springs of the contact (section 12.2).
-   Slopes are of the reported stress ds = s - s^C (spec section 2: V0
+                 normal penalty springs of the contact (section 6.2).
+   Slopes are of the reported stress ds = s - s^C (docs/conventions.md 4: V0
    includes the gap, hence rho for j = x, z and 1 for j = y).
    Usage:  build/gcc/tut4_layers [DIR]   (writes DIR/tut4_stepC.state, default ".")
    Exit status 0 when F^h_yy, the xz slope (1e-4) and the yy slope against

@@ -1,6 +1,6 @@
 /* Tutorial 5 - a fibre RVE, pressurised and written to VTK for ParaView.
 
-   The square fibre array (JAMFE_RVE_SQUARE; docs/theory.md section 9b):
+   The square fibre array (JAMFE_RVE_SQUARE; docs/theory.md section 4.2):
    fibres along z with a rounded-square cross-section of side 2t and corner
    radius R, on a square lattice of pitch c = 2t + delta. The cell holds
    four quarter-fibres at its corners, which the periodic ties join into
@@ -8,15 +8,15 @@
    depth is exact under a homogeneous F. Two checks:
      1. the mesh: the fibres' cross-section over the cell's,
             phi = (4 t^2 - (4 - pi) R^2) / c^2,
-        i.e. phi(R) = 1 - (1 - pi/4)(R/t)^2 of spec section 3 with the gap;
+        i.e. phi(R) = 1 - (1 - pi/4)(R/t)^2 of docs/conventions.md 5.6 with the gap;
         the curved boundary is faceted, so the mesh converges to it at
-        order 2 (docs/theory.md section 9b): 3e-2 low at 2 elements per t,
+        order 2 (docs/theory.md section 4.2): 3e-2 low at 2 elements per t,
         7e-3 at the default 4 used here;
      2. Step C: pressurising closes the gap delta along x (and y):
             (1 - F^h_xx) c / delta = 1  to within the elastic strain.
         The fibre's rotation about z has no stiffness while its contacts are
         open: jamfe_rve_constrain locks it while the gaps close
-        (section 12.6).
+        (section 7.3).
    Then the pressurised state is written as DIR/tut5_square.vtu (the master
    cell) and DIR/tut5_square_super.vtu (the 27 cells of the super-cell);
    open them in ParaView and colour by "contact_pressure" or "body".

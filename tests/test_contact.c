@@ -240,7 +240,7 @@ void test_contact(void)
     th_eq_int("layers xy at 1e-3: every slave slides", slip, L.m.n_slaves);
     th_rel("layers xy plateau: s_xy = mu x current contact pressure (p - ds_yy)", r.ds[9][1], MU * (P - r.ds[9][4]), 1e-9);
     th_rel("layers xy plateau / (mu p)", r.ds[9][1] / (MU * P), 1.0, 1e-4);
-    {   /* springs in series: 1/G_app = 1/G + s / (mu p t) (spec section 6) */
+    {   /* springs in series: 1/G_app = 1/G + s / (mu p t) (docs/conventions.md 4.3) */
         double s = L.m.s_slip, Gapp = 1 / (1 / G + s / (MU * P * T));
         th_rel("layers xy stick slope = G_app of the elastic-slip law", r.ds[0][1] / r.Fd[0], Gapp, 1e-3);
         printf("  layers xy: initial slope %.6g Pa, G_app %.6g Pa, G %.6g Pa (elastic slip s = %.3g m)\n",
@@ -381,7 +381,7 @@ void test_contact(void)
         drop(&E);
     }
     {   /* exact stick (augmented Lagrangian): the pre-yield slope is G itself
-           for xy and rho G for yx (spec section 6); the plateau is unchanged */
+           for xy and rho G for yx (docs/conventions.md 4.3); the plateau is unchanged */
         lay X;
         jamfe_state wx;
         double rho = 1.0 / 1.02;

@@ -1,4 +1,4 @@
-/* verify/claims.c - the paper's claims (spec section 6) on the paper's
+/* verify/claims.c - the paper's claims (docs/conventions.md 4.3) on the paper's
    parameters, measured by fits, with the exact values of the posed problem.
 
    Prints the claims table (claim, paper's value, exact value, measured,
@@ -27,7 +27,7 @@
 #define JAMFE_IMPLEMENTATION
 #include "jamfe.h"
 
-/* the paper's parameters (spec section 2) */
+/* the paper's parameters (docs/conventions.md 2) */
 static const double E = 2e9, NU = 0.42, T = 1e-3, P = 101e3, MU = 0.6;
 #define DELTA (T / 50)
 /* Mesh of the layer claims: the layers' fields are homogeneous, so every
@@ -40,7 +40,7 @@ enum { MAXP = 64 };
 
 /* The solver of every run: the library's default, Newton with kept
    factorisations (what users run). VERIFY_NEWTON=full factorises at every
-   iteration, the reference; docs/theory.md 13.5 compares the two. */
+   iteration, the reference; docs/theory.md 8.4 compares the two. */
 static jamfe_solver_opts SOLVER;
 
 static double now(void)
@@ -86,7 +86,7 @@ static cfg fibres(int geometry, double R, int mesh)
     return c;
 }
 
-/* Build the RVE of spec section 3 and run Step C (as build/jamfe does). */
+/* Build the RVE of docs/conventions.md 5 and run Step C (as build/jamfe does). */
 static int rve_open(rve *r, cfg c)
 {
     jamfe_material mat = {E, NU};
@@ -455,7 +455,7 @@ static void claims_layers(void)
         k = slope0(&c, modes[i], 0, 0.01);
         snprintf(name, sizeof name, "layers %s slope = rho G", S(modes[i]));
         add(name, "E/(2(1-nu)) = 0.8621 E", rho() * G(), k, 0, 1e-3, "quadratic, F^d in [0, 0.01]",
-            "paper's Eq. 5 has the erratum 1-nu (spec section 7); no rho in the paper (it reports dsigma)");
+            "paper's Eq. 5 has the erratum 1-nu (docs/conventions.md 9.1); no rho in the paper (it reports dsigma)");
         line(&c, modes[i], 0.005, 0.01, &sy, &Fy);
         snprintf(name, sizeof name, "layers %s no yield: late slope / initial slope", S(modes[i]));
         add(name, "no yield", 1, Fy / k, 0, 1e-2, "line, F^d in [0.005, 0.01]", "a yield would drop the ratio below 0.1");
@@ -464,7 +464,7 @@ static void claims_layers(void)
     /* xy, yx: stick with exact stick, then sliding at mu p */
     for (i = 0; i < 2; i++) {
         int mode = i ? YX : XY;
-        double f = i ? rho() : 1; /* the rho factor of the reported stress (spec section 2) */
+        double f = i ? rho() : 1; /* the rho factor of the reported stress (docs/conventions.md 4) */
         char name[96];
         pre = run(&Le, mode, 4e-5, 4);
         post = run(&Le, mode, 0.01, 20);
@@ -548,7 +548,7 @@ static void claims_layers(void)
         k = slope_branch(&c, mode, 0.002, 0.01);
         snprintf(name, sizeof name, "layers %s > 1 slope = rho E/(1-nu^2)", S(mode));
         add(name, "E (Eq. 6)", rho() * Eps(), k, 0, 2e-3, "quadratic c0+c1x+c2x^2, F^d in [0.002, 0.01]",
-            "paper's Eq. 6 says E: erratum, plane strain along the held axis (spec section 7)");
+            "paper's Eq. 6 says E: erratum, plane strain along the held axis (docs/conventions.md 9.2)");
     }
 
     /* odd response, paper Eq. 9 */
@@ -690,7 +690,7 @@ static void claims_fibres(void)
                     sy = yield_stress(k, &post, sm[i], 4e-4, 2e-3, &Fy);
                     snprintf(name, sizeof name, "square R = 0 %s yield stress = %smu p", S(sm[i]), i >= 4 ? "rho_f " : "");
                     snprintf(note, sizeof note, "intersection at F^d = %.3g; at 2e-3 ds = %.4f mu p, ds_xx = %.3f p, "
-                             "ds_yy = %.3f p (theory 13.5)", Fy, post.s[post.n - 1][sm[i]] / (MU * P),
+                             "ds_yy = %.3f p (theory 12.5)", Fy, post.s[post.n - 1][sm[i]] / (MU * P),
                              post.s[post.n - 1][XX] / P, post.s[post.n - 1][YY] / P);
                     add(name, "mu p", f * MU * P, post.stopped ? NAN : sy, 0, 1e-2,
                         "pre line F^d <= 4e-5 x post parabola [4e-4, 2e-3]", note);
@@ -718,7 +718,7 @@ static void claims_fibres(void)
                     }
                     add_study("square R = 0 xy yield stress / (mu p)", fm, v[0], 1,
                               "in-plane shear compresses the fibres in x and y (ds_xx, ds_yy < 0), by an amount that "
-                              "changes with the mesh (theory 13.5)");
+                              "changes with the mesh (theory 12.5)");
                     add_study("square R = 0 zx yield stress / (mu p)", fm, v[1], 1,
                               "out-of-plane: no such compression; the tolerance 1e-2 covers the spread");
                 }
@@ -729,7 +729,7 @@ static void claims_fibres(void)
 }
 
 /* The in-plane and out-of-plane shear of the fibre arrays where the
-   contact discretisation used to decide the answer (docs/theory.md 12.1,
+   contact discretisation used to decide the answer (docs/theory.md 6.1,
    12.7, 13.5): the curves to 0.01 at mesh 4, and mesh 8 beside them. */
 static double at(const curve *cv, int comp, double Fd)
 {
@@ -775,7 +775,7 @@ static void claims_shear(void)
         k = slope0(&pre, XY, 0, 4e-5);
         sy = yield_stress(k, &post, XY, 4e-4, 2e-3, &Fy);
         snprintf(note, sizeof note, "at 2e-3 ds_yy = %.4f p: the elastic slip lets the fibres turn and press the "
-                 "T-junction corners (theory 13.5)", post.s[post.n - 1][YY] / P);
+                 "T-junction corners (theory 12.5)", post.s[post.n - 1][YY] / P);
         add("staggered R = 0 xy yield stress = mu p", "about mu p", MU * P, post.stopped ? NAN : sy, 0, 1e-2,
             "pre line F^d <= 4e-5 x post parabola [4e-4, 2e-3]", note);
         add_le("staggered R = 0 xy plateau flat: (max - min) / mean", "plateau", 0.02, flatness(&a, XY, 2e-3, 0.01),
@@ -790,7 +790,7 @@ static void claims_shear(void)
         /* zx: the rows are offset by half a pitch, so the interfaces between
            rows slide by gamma c/2 besides those within rows by gamma c: the
            frictional work gives s_zx = mu p (1 + c / (2 h)) = 1.5 mu p for
-           rows of pitch h = c (docs/theory.md 9: errata). The yield is
+           rows of pitch h = c (docs/theory.md 11: errata). The yield is
            gradual (the knee spans 1e-3), so the claim is the plateau: the
            pre-line x post-parabola fit over [4e-4, 2e-3] of the other yield
            claims read 1.31 mu p on the knee when this claim was first run */
@@ -815,7 +815,7 @@ static void claims_shear(void)
         pre = run(&r4, XY, 4e-5, 4);
         post = run(&r4, XY, 2e-3, 10);
         sy = yield_stress(slope0(&pre, XY, 0, 4e-5), &post, XY, 4e-4, 2e-3, &Fy);
-        snprintf(note, sizeof note, "then %.3f mu p at 0.01 with ds_yy = %.3f p (theory 13.5)", at(&a, XY, 0.01) / (MU * P),
+        snprintf(note, sizeof note, "then %.3f mu p at 0.01 with ds_yy = %.3f p (theory 12.5)", at(&a, XY, 0.01) / (MU * P),
                  at(&a, YY, 0.01) / P);
         add("staggered R = 0.5t xy yield stress = mu p", "about mu p", MU * P, post.stopped ? NAN : sy, 0, 5e-2,
             "pre line F^d <= 4e-5 x post parabola [4e-4, 2e-3]", note);
@@ -935,8 +935,8 @@ static int write_reports(double elapsed, int quick)
     fprintf(f, "# jamfe claims table\n\nGenerated by `make verify` (verify/claims.c%s), jamfe %s, in %.0f s on this "
                "machine. Paper's parameters: E = 2 GPa, nu = 0.42, p = 101 kPa, mu = 0.6, t = 1 mm, delta = t/50; "
                "mesh 2 elements per t for the layers (homogeneous fields: the studies show meshes 1, 2, 4 agree to 1e-6), "
-               "4 for the fibres and for super-cell vs master; %s. Stresses are ds = s - s^C (spec section 2); "
-               "\"exact\" is the value of spec section 6 for the posed problem (with the rho factors), \"paper\" "
+               "4 for the fibres and for super-cell vs master; %s. Stresses are ds = s - s^C (docs/conventions.md 3.2); "
+               "\"exact\" is the value of docs/conventions.md 4.3 for the posed problem (with the rho factors), \"paper\" "
                "what the paper states. Error is relative to the exact value (absolute, in the units shown, when the "
                "exact value is 0; for bounds, measured/bound). Windows and fits are fixed in the source before any "
                "result is seen; tolerances are justified by the studies below.\n\n",
@@ -981,7 +981,7 @@ int main(int argc, char **argv)
     const char *nw = getenv("VERIFY_NEWTON");
     t_start = now();
     SOLVER.newton = nw && !strcmp(nw, "full") ? JAMFE_NEWTON_FULL : JAMFE_NEWTON_KEEP;
-    printf("jamfe %s: the paper's claims (spec section 6)%s; Newton %s\n", JAMFE_VERSION_STRING,
+    printf("jamfe %s: the paper's claims (docs/conventions.md 4.3)%s; Newton %s\n", JAMFE_VERSION_STRING,
            quick ? ", layers only" : "", SOLVER.newton == JAMFE_NEWTON_KEEP ? "keep" : "full");
     claims_layers();
     if (!quick) {
