@@ -418,7 +418,7 @@ typedef struct jamfe_model {
     int spring_node[40][2], spring_comp[40], spring_affine[40];
     double spring_k[40];
     double A[9];              /* lattice vectors as columns: A[3*i+k] = (a_k)_i */
-    char msg[256];            /* explanation of the last error */
+    char msg[384];            /* explanation of the last error */
     void *work;               /* solver workspace (private) */
 } jamfe_model;
 
@@ -2680,6 +2680,7 @@ static jamfe_result jamfe__scatter(jamfe_model *m, int nl, const int *rn, const 
 static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s, int want_K, const double *dH,
                                             double *W, int *need);
 static void jamfe__contact_commit(jamfe_model *m, jamfe_state *s);
+static void jamfe__contact_switching(const jamfe_model *m, char *why, size_t wl);
 static void jamfe__contact_reset_hints(jamfe_model *m);
 static int jamfe__contact_augment(jamfe_model *m, jamfe_state *s);
 
@@ -3176,16 +3177,20 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             }
             if (it >= o->max_iter) {
                 snprintf(why, wl, "no convergence in %d iterations (|R|/f_ref = %.3e)", it, rn / fref);
+                jamfe__contact_switching(m, why, wl);
                 return JAMFE_ERR_CONVERGENCE;
             }
             if (rn > JAMFE__DIVERGED * (r0 > fref ? r0 : fref)) {
                 snprintf(why, wl, "residual diverged at iteration %d (|R|/f_ref = %.3e)", it, rn / fref);
+                jamfe__contact_switching(m, why, wl);
                 return JAMFE_ERR_CONVERGENCE;
             }
             if (!want_K) {
                 int v = jamfe__reuse_verdict(&pol, rn, fref);
                 if (v < 0) {
-                    snprintf(why, wl, "the kept factorisation did not contract the residual at iteration %d", it);
+                    snprintf(why, wl, "the kept factorisation did not contract the residual at iteration %d (|R|/f_ref = %.3e)",
+                             it, rn / fref);
+                    jamfe__contact_switching(m, why, wl);
                     return JAMFE_ERR_CONVERGENCE;
                 }
                 if (v > 0) { /* Newton from here: the tangent at this state (the same residual) */
@@ -3202,6 +3207,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
         if (res != JAMFE_OK) {
             snprintf(why, wl, "linear solve at iteration %d: %s%s", it, jamfe_result_string(res),
                      res == JAMFE_ERR_SINGULAR ? " (an unconstrained rigid-body mode?)" : "");
+            if (it > 0) jamfe__contact_switching(m, why, wl);
             *iters = it;
             return res;
         }
@@ -3239,7 +3245,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     int steps = 0, newton, k;
     size_t c;
     jamfe_result r = JAMFE_OK;
-    char why[200];
+    char why[320];
     jamfe__defaults(opts, &o);
     newton = o.newton;
     t0 = jamfe__now(&o);
@@ -3802,7 +3808,7 @@ JAMFE_API jamfe_result jamfe_run_mode(jamfe_model *m, const jamfe_state *C, int 
         if (r != JAMFE_OK) {
             char why[sizeof m->msg];
             memcpy(why, m->msg, sizeof why);
-            jamfe__fail(m, r, "mode %s stopped at F^d - 1 = %.6g (target %.6g): %.180s", jamfe_mode_name(mode),
+            jamfe__fail(m, r, "mode %s stopped at F^d - 1 = %.6g (target %.6g): %.300s", jamfe_mode_name(mode),
                         work->lambda * strain, strain, why);
             return r;
         }
@@ -4366,6 +4372,8 @@ struct jamfe__cwork {
     int *cur_f, *cur_i;/* [n_slaves] current pairing */
     double *cur_xi;    /* [2 n_slaves] */
     int *stat;         /* [n_slaves] jamfe_contact_status of the last assembly */
+    int n_switch[2], first_switch; /* slaves whose status the last assembly changed: opened or
+                                      closed, stick <-> slip; the first of them (-1: none) */
     double *tN;        /* [n_slaves] pressure of the last assembly */
     double *ns;        /* [3 n_slaves] current outward normal of the slave's own surface */
     double *te;        /* [3 n_slaves] at a sharp edge: unit direction along the slave's face,
@@ -5348,6 +5356,32 @@ static int jamfe__closest(jamfe_model *m, jamfe__cwork *c, const double F[9], in
     return found;
 }
 
+/* Bookkeeping for the failure message of Newton (S9): slave k went from
+   status prev to st in this assembly. */
+static void jamfe__count_switch(jamfe__cwork *c, int k, int prev, int st)
+{
+    if (prev == st) return;
+    c->n_switch[(prev == JAMFE_CONTACT_OPEN) == (st == JAMFE_CONTACT_OPEN)]++;
+    if (c->first_switch < 0) c->first_switch = k;
+}
+
+/* Appends to why[] the contacts the last assembly switched, so that a run
+   that cannot converge says which contacts were changing. */
+static void jamfe__contact_switching(const jamfe_model *m, char *why, size_t wl)
+{
+    const jamfe__cwork *c = m->work ? (const jamfe__cwork *)((const jamfe__work *)m->work)->contact : NULL;
+    size_t n = strlen(why);
+    const double *X;
+    if (!c || n + 1 >= wl) return;
+    if (c->first_switch < 0) {
+        snprintf(why + n, wl - n, "; no contact changed status in the last iteration");
+        return;
+    }
+    X = m->mesh.X + 3 * (size_t)m->slave[c->first_switch];
+    snprintf(why + n, wl - n, "; switching %d contacts (%d opening or closing, %d stick <-> slip), first at node %d (%.6g, %.6g, %.6g)", c->n_switch[0] + c->n_switch[1], c->n_switch[0], c->n_switch[1],
+             m->slave[c->first_switch], X[0], X[1], X[2]);
+}
+
 static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s, int want_K, const double *dH,
                                             double *W, int *need)
 {
@@ -5366,9 +5400,11 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
     cp.mu = m->copt.mu;
     cp.s = m->s_slip;
     cp.kT = m->copt.friction == JAMFE_FRICTION_EXACT ? m->eps_n : 0.0;
+    c->n_switch[0] = c->n_switch[1] = 0;
+    c->first_switch = -1;
     for (k = 0; k < m->n_slaves; k++) {
         static const int none[3] = {0, 0, 0};
-        int sn = m->slave[k], nl, npc, rn[3 * JAMFE__NLMAX], has_anchor;
+        int sn = m->slave[k], nl, npc, rn[3 * JAMFE__NLMAX], has_anchor, prev = c->stat[k];
         jamfe_contact_status st;
         double D[3 * JAMFE__NLMAX][3], p[3], tN;
         jamfe__cx x[JAMFE__NLMAX][3], rc[3 * JAMFE__NLMAX];
@@ -5377,6 +5413,7 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
         for (i = 0; i < 3; i++) p[i] = c->x[3 * (size_t)sn + i];
         if (!jamfe__closest(m, c, F, k, p, rad, c->cur_f[k], c->cur_i[k], &c->cur_f[k], &c->cur_i[k], c->cur_xi + 2 * k)) {
             c->cur_f[k] = -1;
+            jamfe__count_switch(c, k, prev, JAMFE_CONTACT_OPEN);
             continue;
         }
         cp.A = m->slave_area[k];
@@ -5393,6 +5430,7 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
                                    has_anchor, s->c_xi + 2 * k, s->c_lam + 4 * k, 0, rc, &tN, NULL, W, c->tT + 4 * k);
         c->stat[k] = st;
         c->tN[k] = tN;
+        jamfe__count_switch(c, k, prev, st);
         if (st == JAMFE_CONTACT_OPEN) continue;
         for (i = 0; i < 3 * nl; i++) re[i] = creal(rc[i]);
         if (want_K || dH) { /* complex step, one local coordinate at a time */

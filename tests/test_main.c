@@ -20,6 +20,7 @@ void test_inp(void);
 void test_inp_images(void);
 void test_repo(void);
 void test_particles(void);
+void test_messages(void);
 
 int main(int argc, char **argv)
 {
@@ -35,6 +36,7 @@ int main(int argc, char **argv)
     test_periodic();
     test_geometry();
     test_particles();
+    test_messages();
     test_contact();
     test_smooth();
     test_hertz();
