@@ -12,6 +12,9 @@
 #                     mesh (bench/matrix.md; JOBS, TIMEOUT, QUICK=1, ONLY=regex,
 #                     DETERMINISM=1: bench/matrix.py); not part of make test
 #   make crosscheck   jamfe against CalculiX on the layered RVE (crosscheck/README.md)
+#   make reference    the reference curves with uncertainties (reference/README.md;
+#                     -jN, REF_SETS, REF_GEOMS); build/jamfe-compare compares
+#                     another code's curve with them (docs/validating.md)
 #   make check        the tests under ASan+UBSan, valgrind, cppcheck and clang-tidy
 #   make fuzz         libFuzzer on the restart reader, the .inp reader and the CLI
 #                     parser (FUZZ_SECONDS each, default 60)
@@ -113,6 +116,10 @@ $(BUILD)/gcc/%: examples/%.c $(HDR) | $(BUILD)/gcc/.dir
 $(BUILD)/jamfe: cli/jamfe.c $(INP_HDR) $(HDR) | $(BUILD)/gcc/.dir
 	gcc $(CSTD) $(OPT) $(SPARSE) -I. $< -o $@ $(SPARSE_LIBS) $(LIBS)
 
+# the comparison tool of docs/validating.md (libc and libm only)
+$(BUILD)/jamfe-compare: tools/jamfe_compare.c | $(BUILD)/gcc/.dir
+	gcc $(CSTD) $(OPT) $< -o $@ -lm
+
 $(BUILD)/gcc/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c $(INP_HDR) $(HDR) | $(BUILD)/gcc/.dir
 	gcc $(CSTD) $(OPT) -I. -Itests tests/impl.c $(TEST_SRC) -o $@ $(GSL) $(LIBS)
 
@@ -121,7 +128,7 @@ $(BUILD)/clang/test_jamfe: $(TEST_SRC) tests/harness.h tests/impl.c $(INP_HDR) $
 
 # Both compilers build and run the suite (clang with the sparse backend when
 # UMFPACK=1, gcc with LAPACK only); the totals are summed.
-test: deps-test $(BUILD)/jamfe $(addprefix $(BUILD)/gcc/,$(EXAMPLES)) $(BUILD)/gcc/test_jamfe $(BUILD)/clang/test_jamfe
+test: deps-test $(BUILD)/jamfe $(BUILD)/jamfe-compare $(addprefix $(BUILD)/gcc/,$(EXAMPLES)) $(BUILD)/gcc/test_jamfe $(BUILD)/clang/test_jamfe
 	@pass=0; fail=0; \
 	for cc in gcc clang; do \
 	  echo "== tests built with $$cc"; \
@@ -131,6 +138,11 @@ test: deps-test $(BUILD)/jamfe $(addprefix $(BUILD)/gcc/,$(EXAMPLES)) $(BUILD)/g
 	  pass=$$((pass + $$(echo $$line | cut -d' ' -f1))); \
 	  fail=$$((fail + $$(echo $$line | cut -d' ' -f3))); \
 	done; \
+	echo "== jamfe-compare (tests/test_compare.sh)"; \
+	JAMFE_COMPARE=$(BUILD)/jamfe-compare JAMFE_CLI=$(BUILD)/jamfe JAMFE_TMPDIR=$(BUILD) sh tests/test_compare.sh | tee $(BUILD)/test_compare.log; \
+	line=$$(grep -E '^[0-9]+ passed, [0-9]+ failed' $(BUILD)/test_compare.log | tail -1); \
+	if [ -z "$$line" ]; then echo "tests/test_compare.sh did not finish"; fail=$$((fail+1)); else \
+	  pass=$$((pass + $$(echo $$line | cut -d' ' -f1))); fail=$$((fail + $$(echo $$line | cut -d' ' -f3))); fi; \
 	echo "$$pass passed, $$fail failed"; [ $$fail -eq 0 ]
 
 valgrind: deps-check build/jamfe build/gcc/test_jamfe
@@ -192,6 +204,7 @@ figures: deps-figures build/jamfe
 # ---------------------------------------------------------------- interop, checks
 crosscheck: deps-build
 	sh crosscheck/run.sh
+	sh crosscheck/reference.sh
 
 # Static analysis of the implementation (the header compiled with
 # JAMFE_IMPLEMENTATION). Chosen warnings, all errors: cppcheck's warning,
@@ -248,3 +261,6 @@ uninstall:
 
 clean:
 	rm -rf build
+
+# the reference dataset (reference/README.md; hours for all cases: not make test)
+include reference/reference.mk
