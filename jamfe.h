@@ -511,6 +511,11 @@ enum {
     JAMFE_NEWTON_FULL = 1  /* factorise the consistent tangent at every iteration
                               (quadratic convergence; the reference) */
 };
+enum {
+    JAMFE_LINE_SEARCH_ON = 0, /* halve a Newton step that raises the residual or inverts an
+                                 element, up to 6 times (default) */
+    JAMFE_LINE_SEARCH_OFF = 1 /* every Newton step taken whole */
+};
 typedef struct jamfe_solver_opts {
     double rtol;      /* force residual / reference force (default 1e-10) */
     double utol;      /* last correction / increment displacement (default 1e-6) */
@@ -521,6 +526,7 @@ typedef struct jamfe_solver_opts {
     double dlam_max;  /* largest increment (default 1) */
     int linsolver;    /* JAMFE_LINSOLVE_* (default AUTO) */
     int newton;       /* JAMFE_NEWTON_* (default KEEP) */
+    int line_search;  /* JAMFE_LINE_SEARCH_ON (default) or _OFF: halve a Newton step that raises |R| */
     FILE *log;        /* per-iteration log, or NULL for silence */
     double (*clock)(void); /* seconds, for the timing statistics; NULL = clock() */
 } jamfe_solver_opts;
@@ -529,6 +535,7 @@ typedef struct jamfe_solver_stats {
     int increments, iterations, cutbacks, max_iter_inc;
     int n_assembly, n_factor;          /* assemblies, factorisations */
     int n_resolve;                     /* solves with a kept factorisation (JAMFE_NEWTON_KEEP) */
+    int n_backtrack;                   /* halvings of Newton steps by the line search */
     int n_eq, n_border, kl, ku, kind;  /* system size, band and JAMFE_LINSOLVE_* after ordering */
     int kind_end, kl_end;              /* solver and half-band at the end (contact couplings widen
                                           the band; AUTO may move to dense, or off the sparse path) */
@@ -2902,6 +2909,7 @@ JAMFE_API jamfe_result jamfe_check_tangent(jamfe_model *m, const jamfe_state *s,
 #define JAMFE__HARD 12           /* at least this many iterations: the next shrinks ... */
 #define JAMFE__SHRINK 0.7        /* ... by this factor */
 #define JAMFE__AUG_MAX 40        /* exact contact laws: at most this many multiplier updates */
+#define JAMFE__LS_HALVINGS 6     /* line search: a Newton step that raises |R| is halved at most this many times */
 /* Factor reuse (JAMFE_NEWTON_KEEP) */
 #define JAMFE__KEEP_CONTRACT 0.25 /* a step with kept factors must cut |R| by 4 (a Newton step cuts it far more) */
 #define JAMFE__KEEP_STEPS 8       /* at most this many such steps in one increment */
@@ -3104,6 +3112,8 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
     int chord = 0; /* the last correction came from kept factors */
     jamfe__reuse pol = {0, 0, 0, 1e300};
     jamfe_result res;
+    int n_half = 0;                   /* line search: halvings of the last Newton step */
+    double alpha = 1.0, r_step = 1e300; /* its length as a fraction, |R| before it */
     pol.keep = o->newton == JAMFE_NEWTON_KEEP;
     /* the prescribed increments (displacements, F) and the loads at lambda */
     for (c = 0; c < 3 * nn; c++) {
@@ -3138,6 +3148,23 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             for (k = 0; k < 9; k++) s->H[k] += m->H_fixed[k] ? dH[k] : a * w->vH[k];
         }
         res = jamfe__assemble_timed(m, s, want_K, linear_pred ? dH : NULL, o, st, why, wl);
+        if (o->line_search == JAMFE_LINE_SEARCH_ON && it > 0 && !chord && n_half < JAMFE__LS_HALVINGS &&
+            (res == JAMFE_ERR_INVERTED || (res == JAMFE_OK && nt > 0 && jamfe__norm(w->R, nt) > r_step))) {
+            /* the line search: a Newton step that raised |R| (or inverted an
+               element) is halved, and the residual taken again there */
+            double back = 0.5 * alpha;
+            for (c = 0; c < 3 * nn; c++)
+                if (w->eq[c] >= 0) s->u[c] -= back * w->dx[w->eq[c]];
+            for (k = 0; k < 9; k++)
+                if (w->heq[k] >= 0) s->H[k] -= back * w->dx[w->n_eq + w->heq[k]];
+            alpha -= back;
+            dnorm *= 0.5;
+            n_half++;
+            if (st) st->n_backtrack++;
+            if (o->log) fprintf(o->log, "  inc %d lambda %.9g iter %d  line search: step x %.4g\n", inc, lambda, it, alpha);
+            it--; /* the same iteration, at the shorter step */
+            continue;
+        }
         if (res != JAMFE_OK) return res;
         w->K_end = want_K; /* should the increment converge here, a tangent at its end state */
         if (linear_pred) { /* the predictor has been assembled: apply du_p */
@@ -3201,7 +3228,9 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
                 }
             }
         }
-        pol.r_step = rn;
+        pol.r_step = r_step = rn;
+        alpha = 1.0;
+        n_half = 0;
         res = jamfe__newton_solve(m, o, st, want_K);
         chord = !want_K;
         if (res != JAMFE_OK) {

@@ -21,6 +21,7 @@ void test_inp_images(void);
 void test_repo(void);
 void test_particles(void);
 void test_messages(void);
+void test_linesearch(void);
 
 int main(int argc, char **argv)
 {
@@ -37,6 +38,7 @@ int main(int argc, char **argv)
     test_geometry();
     test_particles();
     test_messages();
+    test_linesearch();
     test_contact();
     test_smooth();
     test_hertz();
