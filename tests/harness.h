@@ -87,4 +87,23 @@ static inline void th_unit_hex(double X[24])
     for (i = 0; i < 24; i++) X[i] = c[i];
 }
 
+/* A built-in RVE at the paper's parameters (E 2 GPa, nu 0.42, p 101 kPa,
+   mu 0.6, t = 1 mm), corner radius R t, mesh elements per t, the given
+   friction law and period; JAMFE_OK or the failing call's code. */
+static inline jamfe_result th_paper_rve(jamfe_model *m, int geometry, double R, int mesh, int friction, int period2,
+                                        jamfe_rve_info *info, int *anchor)
+{
+    jamfe_rve_opts ro = {0};
+    jamfe_material mat = {2e9, 0.42};
+    jamfe_contact_opts co = {0};
+    ro.geometry = geometry;
+    ro.t = 1e-3;
+    ro.R = R * 1e-3;
+    ro.mesh = mesh;
+    ro.period2 = period2;
+    co.mu = 0.6;
+    co.friction = friction;
+    return jamfe_rve_model(m, &ro, &mat, &co, 101e3, info, anchor);
+}
+
 #endif

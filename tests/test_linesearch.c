@@ -8,22 +8,14 @@
 
 static int run_xy(int line_search, int *increments, int *iterations, double *sxy)
 {
-    jamfe_rve_opts ro = {0};
-    jamfe_material mat = {2e9, 0.42};
-    jamfe_contact_opts co = {0};
     jamfe_solver_opts so = {0};
     jamfe_solver_stats st = {0};
     jamfe_model m;
     jamfe_state C, W;
     int anchor, k;
     jamfe_result r;
-    ro.geometry = JAMFE_RVE_SQUARE;
-    ro.t = 1e-3;
-    ro.mesh = 2;
-    co.mu = 0.6;
-    co.friction = JAMFE_FRICTION_EXACT;
     so.line_search = line_search;
-    if (jamfe_rve_model(&m, &ro, &mat, &co, 101e3, NULL, &anchor) != JAMFE_OK) return -1;
+    if (th_paper_rve(&m, JAMFE_RVE_SQUARE, 0, 2, JAMFE_FRICTION_EXACT, 0, NULL, &anchor) != JAMFE_OK) return -1;
     jamfe_state_init(&C, &m);
     jamfe_state_init(&W, &m);
     r = jamfe_pressurise(&m, &C, 101e3, anchor, &so, NULL);

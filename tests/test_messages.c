@@ -7,20 +7,13 @@
 
 void test_messages(void)
 {
-    jamfe_rve_opts ro = {0};
-    jamfe_material mat = {2e9, 0.42};
-    jamfe_contact_opts co = {0};
     jamfe_solver_opts so = {0};
     jamfe_model m;
     jamfe_state C;
     jamfe_rve_info info;
     int anchor, ok;
     jamfe_result r;
-    ro.geometry = JAMFE_RVE_SQUARE;
-    ro.t = 1e-3;
-    ro.mesh = 2;
-    co.mu = 0.6;
-    ok = jamfe_rve_model(&m, &ro, &mat, &co, 101e3, &info, &anchor) == JAMFE_OK;
+    ok = th_paper_rve(&m, JAMFE_RVE_SQUARE, 0, 2, JAMFE_FRICTION_PENALTY, 0, &info, &anchor) == JAMFE_OK;
     if (!th_check(ok, "failure message: square array model", "%s", ok ? "built" : m.msg)) return;
     jamfe_state_init(&C, &m);
     so.max_iter = 2;     /* Newton cannot finish an increment in 2 iterations here ... */

@@ -6,21 +6,12 @@
 
 static void check_cell(int geometry, int period2, const char *name)
 {
-    jamfe_rve_opts ro = {0};
-    jamfe_material mat = {2e9, 0.42};
-    jamfe_contact_opts co = {0};
     jamfe_model m;
     jamfe_rve_info info;
     double c[8][3], err = 0;
     int pr[8], anchor, n, i, k, want, all_prism = 1;
     char label[160];
-    ro.geometry = geometry;
-    ro.t = 1e-3;
-    ro.R = 0.5e-3;
-    ro.mesh = 2;
-    ro.period2 = period2;
-    co.mu = 0.6;
-    int ok = jamfe_rve_model(&m, &ro, &mat, &co, 101e3, &info, &anchor) == JAMFE_OK;
+    int ok = th_paper_rve(&m, geometry, 0.5, 2, JAMFE_FRICTION_PENALTY, period2, &info, &anchor) == JAMFE_OK;
     if (!th_check(ok, name, "model: %s", ok ? "built" : m.msg)) return;
     n = jamfe_find_particles(&m, 8, c, pr);
     /* the fibres of the generator, less those that are images of another
