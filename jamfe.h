@@ -512,9 +512,10 @@ enum {
                               (quadratic convergence; the reference) */
 };
 enum {
-    JAMFE_LINE_SEARCH_ON = 0, /* halve a Newton step that raises the residual or inverts an
-                                 element, up to 6 times (default) */
-    JAMFE_LINE_SEARCH_OFF = 1 /* every Newton step taken whole */
+    JAMFE_LINE_SEARCH_OFF = 0, /* every Newton step taken whole (default) */
+    JAMFE_LINE_SEARCH_ON = 1   /* halve a Newton step that raises the residual or inverts an
+                                  element, up to 6 times, else take it whole (opt-in: not yet
+                                  verified over the paper's figure set; docs/theory.md 8.1) */
 };
 typedef struct jamfe_solver_opts {
     double rtol;      /* force residual / reference force (default 1e-10) */
@@ -526,7 +527,7 @@ typedef struct jamfe_solver_opts {
     double dlam_max;  /* largest increment (default 1) */
     int linsolver;    /* JAMFE_LINSOLVE_* (default AUTO) */
     int newton;       /* JAMFE_NEWTON_* (default KEEP) */
-    int line_search;  /* JAMFE_LINE_SEARCH_ON (default) or _OFF: halve a Newton step that raises |R| */
+    int line_search;  /* JAMFE_LINE_SEARCH_OFF (default) or _ON: halve a Newton step that raises |R| */
     FILE *log;        /* per-iteration log, or NULL for silence */
     double (*clock)(void); /* seconds, for the timing statistics; NULL = clock() */
 } jamfe_solver_opts;
@@ -3113,7 +3114,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
     jamfe__reuse pol = {0, 0, 0, 1e300};
     jamfe_result res;
     int n_half = 0;                   /* line search: halvings of the last Newton step */
-    double alpha = 1.0, r_step = 1e300; /* its length as a fraction, |R| before it */
+    double alpha = 1.0, r_step = 1e300, dnorm_full = 0.0; /* its length as a fraction, |R| before it, |du| */
     pol.keep = o->newton == JAMFE_NEWTON_KEEP;
     /* the prescribed increments (displacements, F) and the loads at lambda */
     for (c = 0; c < 3 * nn; c++) {
@@ -3148,18 +3149,20 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             for (k = 0; k < 9; k++) s->H[k] += m->H_fixed[k] ? dH[k] : a * w->vH[k];
         }
         res = jamfe__assemble_timed(m, s, want_K, linear_pred ? dH : NULL, o, st, why, wl);
-        if (o->line_search == JAMFE_LINE_SEARCH_ON && it > 0 && !chord && n_half < JAMFE__LS_HALVINGS &&
+        if (o->line_search == JAMFE_LINE_SEARCH_ON && it > 0 && !chord && n_half >= 0 &&
             (res == JAMFE_ERR_INVERTED || (res == JAMFE_OK && nt > 0 && jamfe__norm(w->R, nt) > r_step))) {
             /* the line search: a Newton step that raised |R| (or inverted an
-               element) is halved, and the residual taken again there */
-            double back = 0.5 * alpha;
+               element) is halved, and the residual taken again there; when
+               no halving helps, the whole step is taken after all (a contact
+               that must switch before |R| can fall) */
+            double back = n_half < JAMFE__LS_HALVINGS ? 0.5 * alpha : alpha - 1.0;
             for (c = 0; c < 3 * nn; c++)
                 if (w->eq[c] >= 0) s->u[c] -= back * w->dx[w->eq[c]];
             for (k = 0; k < 9; k++)
                 if (w->heq[k] >= 0) s->H[k] -= back * w->dx[w->n_eq + w->heq[k]];
             alpha -= back;
-            dnorm *= 0.5;
-            n_half++;
+            dnorm = alpha * dnorm_full;
+            n_half = n_half < JAMFE__LS_HALVINGS ? n_half + 1 : -1; /* -1: given up, the whole step stands */
             if (st) st->n_backtrack++;
             if (o->log) fprintf(o->log, "  inc %d lambda %.9g iter %d  line search: step x %.4g\n", inc, lambda, it, alpha);
             it--; /* the same iteration, at the shorter step */
@@ -3247,7 +3250,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
         dnorm = 0.0;
         for (c = 0; c < w->n_eq; c++) dnorm += w->dx[c] * w->dx[c];
         for (c = w->n_eq; c < nt; c++) dnorm += w->dx[c] * w->dx[c] * m->lchar * m->lchar;
-        dnorm = sqrt(dnorm);
+        dnorm = dnorm_full = sqrt(dnorm);
         if (st) st->iterations++;
     }
 }

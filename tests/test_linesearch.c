@@ -1,4 +1,4 @@
-/* The line search of S9: a Newton step that raises the residual is halved.
+/* The line search of S9 (opt-in): a Newton step that raises the residual is halved.
    Without it, exact stick on the square R = 0 array (the simplest fibre
    cell) cut its increments back hundreds of times near the yield; with it
    every output point converges in one increment. Measured here at mesh 2:
