@@ -10,8 +10,8 @@
 #include <string.h>
 #include "harness.h"
 
-/* Lines of tracked files matching any of the patterns (git grep -F), this
-   file excluded; -1 when git or the work tree is unavailable. */
+/* Lines of tracked files matching any of the patterns (git grep -F); -1
+   when git or the work tree is unavailable. */
 static int grep_tracked(const char *const *pat, int n, char *first, size_t len)
 {
     char cmd[1024];
@@ -20,7 +20,7 @@ static int grep_tracked(const char *const *pat, int n, char *first, size_t len)
     FILE *p;
     k += (size_t)snprintf(cmd + k, sizeof cmd - k, "git grep -n -I -F");
     for (i = 0; i < n; i++) k += (size_t)snprintf(cmd + k, sizeof cmd - k, " -e '%s'", pat[i]);
-    snprintf(cmd + k, sizeof cmd - k, " -- . ':(exclude)tests/test_repo.c' 2>/dev/null; echo \"rc=$?\"");
+    snprintf(cmd + k, sizeof cmd - k, " -- . 2>/dev/null; echo \"rc=$?\"");
     p = popen(cmd, "r");
     if (!p) return -1;
     first[0] = 0;
@@ -75,8 +75,10 @@ static char *slurp(const char *path)
 
 void test_repo(void)
 {
-    static const char *const machine[] = {"/work/", "/home/", "/root/", "/Users/"};
-    static const char *const outside[] = {"../shared", "shared/spec", "shared/paper", "spec section", "spec §"};
+    /* the patterns are split in two literals so that this file does not match itself */
+    static const char *const machine[] = {"/wo" "rk/", "/ho" "me/", "/ro" "ot/", "/Us" "ers/"};
+    static const char *const outside[] = {"../sh" "ared", "shared/sp" "ec", "shared/pa" "per", "spec sec" "tion",
+                                          "spec " "§"};
     static const char *const keyfn[] = {"jamfe__friction_return_map", "jamfe__slip_anchor", "jamfe__contact_kernel",
                                         "jamfe__increment", "jamfe_periodic", "jamfe_hex8", "jamfe__surf_make"};
     char first[512], tag[16], def[96];
