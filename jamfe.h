@@ -3149,8 +3149,9 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             for (k = 0; k < 9; k++) s->H[k] += m->H_fixed[k] ? dH[k] : a * w->vH[k];
         }
         res = jamfe__assemble_timed(m, s, want_K, linear_pred ? dH : NULL, o, st, why, wl);
+        rn = res == JAMFE_OK && nt > 0 ? jamfe__norm(w->R, nt) : 0.0;
         if (o->line_search == JAMFE_LINE_SEARCH_ON && it > 0 && !chord && n_half >= 0 &&
-            (res == JAMFE_ERR_INVERTED || (res == JAMFE_OK && nt > 0 && jamfe__norm(w->R, nt) > r_step))) {
+            (res == JAMFE_ERR_INVERTED || (res == JAMFE_OK && rn > r_step))) {
             /* the line search: a Newton step that raised |R| (or inverted an
                element) is halved, and the residual taken again there; when
                no halving helps, the whole step is taken after all (a contact
@@ -3175,7 +3176,6 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             for (k = 0; k < 9; k++) s->H[k] += dH[k];
         }
         fref = jamfe__fref(m, w, s);
-        rn = nt > 0 ? jamfe__norm(w->R, nt) : 0.0;
         if (!isfinite(rn)) {
             snprintf(why, wl, "non-finite residual at iteration %d", it);
             return JAMFE_ERR_CONVERGENCE;
