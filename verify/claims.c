@@ -739,6 +739,21 @@ static double at(const curve *cv, int comp, double Fd)
     return NAN;
 }
 
+/* The claims "<cell> xy at F: mesh 4 vs mesh 8" at F0 and at 0.01: the
+   relative difference of ds_xy of the two meshes' 20-point curves. */
+static void mesh_pair(const char *cell, const curve *a4, const curve *b8, double F0, double tol)
+{
+    int i;
+    for (i = 0; i < 2; i++) {
+        double F = i ? 0.01 : F0;
+        char name[96], note[200];
+        snprintf(name, sizeof name, "%s xy at %g: mesh 4 vs mesh 8", cell, F);
+        snprintf(note, sizeof note, "%.4f mu p (mesh 4), %.4f mu p (mesh 8)", at(a4, XY, F) / (MU * P),
+                 at(b8, XY, F) / (MU * P));
+        add(name, "-", 0, fabs(at(b8, XY, F) / at(a4, XY, F) - 1), 1, tol, "20 points to 0.01", note);
+    }
+}
+
 static double reached(const curve *cv) { return cv->n > 1 ? cv->Fd[cv->n - 1] : 0; }
 
 /* (max - min) / mean of comp over the points with F^d in [lo, hi] */
@@ -821,13 +836,7 @@ static void claims_shear(void)
             "pre line F^d <= 4e-5 x post parabola [4e-4, 2e-3]", note);
         rve_open(&r8, fibres(JAMFE_RVE_STAGGERED, 0.5, 8));
         b = run(&r8, XY, 0.01, 20);
-        for (i = 0; i < 2; i++) {
-            double F = i ? 0.01 : 0.002;
-            char name[96];
-            snprintf(name, sizeof name, "staggered R = 0.5t xy at %g: mesh 4 vs mesh 8", F);
-            snprintf(note, sizeof note, "%.4f mu p (mesh 4), %.4f mu p (mesh 8)", at(&a, XY, F) / (MU * P), at(&b, XY, F) / (MU * P));
-            add(name, "-", 0, fabs(at(&b, XY, F) / at(&a, XY, F) - 1), 1, 5e-2, "20 points to 0.01", note);
-        }
+        mesh_pair("staggered R = 0.5t", &a, &b, 0.002, 5e-2);
         rve_close(&r8);
         rve_close(&r4);
     }
@@ -854,13 +863,7 @@ static void claims_shear(void)
         a = run(&r4, XY, 0.01, 20);
         rve_open(&r8, fibres(JAMFE_RVE_SQUARE, 1, 8));
         b = run(&r8, XY, 0.01, 20);
-        for (i = 0; i < 2; i++) {
-            double F = i ? 0.01 : 0.005;
-            char name[96];
-            snprintf(name, sizeof name, "square R = 1t xy at %g: mesh 4 vs mesh 8", F);
-            snprintf(note, sizeof note, "%.4f mu p (mesh 4), %.4f mu p (mesh 8)", at(&a, XY, F) / (MU * P), at(&b, XY, F) / (MU * P));
-            add(name, "-", 0, fabs(at(&b, XY, F) / at(&a, XY, F) - 1), 1, 0.1, "20 points to 0.01", note);
-        }
+        mesh_pair("square R = 1t", &a, &b, 0.005, 0.1);
         rve_close(&r8);
         rve_close(&r4);
     }
