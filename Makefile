@@ -4,6 +4,7 @@
 #   make test         install missing Debian packages (as root), build the tests
 #                     with gcc and clang, run them; last line "N passed, N failed"
 #   make test SAN=1   the same under AddressSanitizer + UndefinedBehaviorSanitizer
+#   make test TESTARGS='--only cli'   one part of the suite (tests/test_cli.c)
 #   make valgrind     the test suite (quick subset) under valgrind memcheck
 #   make verify       reproduce the reference values (verify/)
 #   make figures      redraw the paper's Figs. 2, 4 and 6 (figures/README.md)
@@ -176,6 +177,7 @@ bench: deps-build $(BENCH)
 #   ONLY=regex     the runs whose key geometry:R:mode:strain:friction:mesh
 #                  matches, e.g. ONLY=staggered, ONLY=':0.5:xy:', ONLY=':8$$'
 #   MATRIX_OUT=b   write b.md, b.csv instead
+#   CLI_ARGS='..'  more CLI options for every run (e.g. '--line-search on')
 #   COMMIT=rev     build the CLI from `git archive rev` (in build/matrix-work/)
 #                  instead of using $(BUILD)/jamfe: the committed sources only
 #   DETERMINISM=1  the mesh 4 runs against --newton full, --threads 2, direct
@@ -186,7 +188,8 @@ JOBS    ?= 1
 TIMEOUT ?= 900
 MATRIX_ARGS = --jamfe $(BUILD)/jamfe --jobs $(JOBS) --timeout $(TIMEOUT) $(if $(filter 1,$(QUICK)),--quick) \
               $(if $(ONLY),--only '$(ONLY)') $(if $(MATRIX_OUT),--out $(MATRIX_OUT)) \
-              $(if $(filter 1,$(DETERMINISM)),--determinism --lapack build/lapack/jamfe) $(if $(COMMIT),--commit $(COMMIT))
+              $(if $(filter 1,$(DETERMINISM)),--determinism --lapack build/lapack/jamfe) $(if $(COMMIT),--commit $(COMMIT)) \
+              $(if $(CLI_ARGS),--cli-args '$(CLI_ARGS)')
 matrix: deps-build $(if $(COMMIT),,$(BUILD)/jamfe $(if $(filter 1,$(DETERMINISM)),matrix-lapack))
 	python3 bench/matrix.py $(MATRIX_ARGS) --command 'make matrix'
 

@@ -6,7 +6,7 @@
 
 or directly (from the repository root, after `make build/jamfe`):
 
-    python3 bench/matrix.py [--jobs N] [--timeout S] [--quick] [--only REGEX] ...
+    python3 bench/matrix.py [--jobs N] [--timeout S] [--quick] [--only REGEX] [--cli-args '...'] ...
 
 Runs build/jamfe over every combination of geometry (layers; square and
 staggered at R = 0, 0.5, 1), mode (the 9, to +0.01; the normal modes and
@@ -62,6 +62,7 @@ GEOMETRIES = [("layers", "-"), ("square", "0"), ("square", "0.5"), ("square", "1
 FRICTIONS = ["penalty", "exact"]
 STEPC_STRAIN = "1e-6"  # the one throw-away point of the Step C run
 TOL = 1e-6
+CLI_ARGS = []  # --cli-args: more CLI options for every run (Step C and modes), e.g. --line-search on
 STOP = threading.Event()  # set on SIGINT/SIGTERM: the running CLI processes are killed
 PROGRESS = re.compile(r"^\s+([xyz]{2})\s+F\^d - 1 = \S+\s+(\d+) increments\s+(\d+) iterations\s+(\d+) cutbacks")
 COLUMNS = ["geometry", "R", "mode", "strain", "friction", "mesh", "Fd", "reached", "exit", "increments",
@@ -81,7 +82,7 @@ class Run:
         a = ["--geometry", self.geometry]
         if self.R != "-":
             a += ["--R", self.R]
-        return a + ["--friction", self.friction, "--mesh", str(self.mesh)]
+        return a + ["--friction", self.friction, "--mesh", str(self.mesh)] + CLI_ARGS
 
     def mode_args(self):
         return ["--mode", self.mode, "--strain", self.strain, "--points", "20"]
@@ -438,7 +439,9 @@ def main():
     ap.add_argument("--report-only", action="store_true", help="rewrite OUT.md from OUT.csv (with --note)")
     ap.add_argument("--command", default="", help="the command to record in the header")
     ap.add_argument("--list", action="store_true", help="print the selected keys and exit")
+    ap.add_argument("--cli-args", default="", help="more CLI options for every run, e.g. '--line-search on'")
     a = ap.parse_args()
+    CLI_ARGS[:] = a.cli_args.split()
     TIMEOUT_S = a.timeout
     out = a.out or ("build/matrix-quick" if a.quick else "bench/matrix")
 
@@ -497,7 +500,8 @@ def main():
     version = sh([binary, "--version"]).splitlines()
     knobs = "JOBS=%d TIMEOUT=%g%s%s%s" % (a.jobs, a.timeout, " QUICK=1" if a.quick else "",
                                            (" ONLY='%s'" % a.only) if a.only else "",
-                                           (" COMMIT=%s" % a.commit) if a.commit else "")
+                                           (" COMMIT=%s" % a.commit) if a.commit else "") + \
+        ((" CLI_ARGS='%s'" % a.cli_args) if a.cli_args else "")
     command = a.command or ("python3 bench/matrix.py " + " ".join(sys.argv[1:]))
 
     setups = {}

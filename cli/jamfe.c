@@ -36,7 +36,7 @@
 #define STRINGIFY(x) STRINGIFY_(x)
 
 typedef struct options {
-    const char *geometry, *cell, *friction, *normal, *surface, *newton, *out, *restart, *export_inp, *mesh_file;
+    const char *geometry, *cell, *friction, *normal, *surface, *newton, *line_search, *out, *restart, *export_inp, *mesh_file, *log;
     double R, E, nu, p, mu, delta, slip_tol, strain, t;
     int mesh, points, quiet, n_modes, modes[9], threads, threads_set; /* threads_set: OpenBLAS took it */
     int period; /* staggered: rows repeat every 1 (the paper's cell) or 2 rows */
@@ -273,6 +273,11 @@ static const option_spec option_table[] = {
     {"--newton", "N", "keep", OPT_CHOICE, AT(newton), .check = "keep|full", .meta = META_CONTACT,
      .help = "keep (reuse the last LU factorisation while it contracts the\n"
              "residual) or full (factorise at every iteration) (default %D)"},
+    {"--line-search", "L", "off", OPT_CHOICE, AT(line_search), .check = "off|on", .meta = META_CONTACT,
+     .help = "off (every Newton step taken whole) or on (a step that raises\n"
+             "the residual or inverts an element is halved, up to 6 times:\n"
+             "fewer cutbacks where contacts switch; the increments, and so\n"
+             "the elastic-slip history, can differ) (default %D)"},
     {"--slip-tol", "f", "0.0005", OPT_REAL, AT(slip_tol), .lo = 0, .hi = 1, .range = OPEN_LO | OPEN_HI,
      .check = "a fraction of the element length, 0 < f < 1", .meta = META_CONTACT,
      .help = "elastic slip tolerance, fraction of the element length, > 0\n"
@@ -295,6 +300,9 @@ static const option_spec option_table[] = {
              "for F^h: gap closure, dead load -p I, the first --mode to\n"
              "--strain in --points increments; C3D8, or $JAMFE_INP_ELEMENT)\n"
              "and exit without Step D (crosscheck/README.md)"},
+    {"--log", "FILE", NULL, OPT_TEXT, AT(log),
+     .help = "write every Newton iteration (residual, correction, line-search\n"
+             "halvings, cutbacks and why) to FILE: to see why a run stops"},
     {"--threads", "n", "1", OPT_INT, AT(threads), .lo = 1, .hi = 256,
      .help = "BLAS threads (OpenBLAS), integer >= 1 (default %D: the CSV is\n"
              "then bit-identical whatever OPENBLAS_NUM_THREADS says; more\n"
@@ -722,13 +730,22 @@ int main(int argc, char **argv)
     int rc = parse(argc, argv, &o), i, anchor = 0;
     if (rc) return rc == PARSE_DONE ? 0 : rc;
     so.newton = strcmp(o.newton, "full") ? JAMFE_NEWTON_KEEP : JAMFE_NEWTON_FULL;
+    so.line_search = strcmp(o.line_search, "on") ? JAMFE_LINE_SEARCH_OFF : JAMFE_LINE_SEARCH_ON;
     k.o = &o;
     k.t0 = now();
     o.threads_set = blas_threads(o.threads);
+    if (o.log) {
+        so.log = fopen(o.log, "w");
+        if (!so.log) {
+            fprintf(stderr, "jamfe: --log %s: cannot write: %s\n", o.log, strerror(errno));
+            return EXIT_BAD_INPUT;
+        }
+    }
     r = build(&o, &m, &anchor);
     if (r != JAMFE_OK) {
         fprintf(stderr, "jamfe: building the model: %s\n", m.msg);
         jamfe_model_free(&m);
+        if (so.log) fclose(so.log);
         return r == JAMFE_ERR_MATERIAL || r == JAMFE_ERR_ARG ? EXIT_BAD_INPUT : 1;
     }
     jamfe_state_init(&C, &m);
@@ -847,5 +864,6 @@ done:
     jamfe_state_free(&C);
     jamfe_state_free(&w);
     jamfe_model_free(&m);
+    if (so.log) fclose(so.log);
     return rc;
 }

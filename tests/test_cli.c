@@ -215,6 +215,8 @@ void test_cli(void)
         {"--geometry block --cell both", "--cell"},
         {"--geometry block --friction none", "--friction"},
         {"--geometry block --newton chord", "--newton"},
+        {"--geometry block --line-search yes", "--line-search"},
+        {"--geometry block --log /nonexistent/dir/run.log", "--log"},
         {"--geometry block --surface round", "--surface"},
         {"--geometry block --normal hard", "--normal"},
         {"--geometry block --period 3", "--period"},
@@ -258,6 +260,29 @@ void test_cli(void)
                      strstr(out, "(smooth 16)"),
                  "cli defaults: penalty normal law, smooth surfaces (16 of 32 facets: the arcs), the paper's cell",
                  "exit %d", rc);
+    }
+    {   /* --line-search on reaches the solver (its halvings are in the
+           --log, and in the metadata), and the log has every iteration */
+        char lg[512], a1[1024];
+        FILE *f;
+        int halvings = 0, iters = 0;
+        th_path(lg, sizeof lg, "cli_ls.log");
+        snprintf(a1, sizeof a1, "--geometry square --mesh 2 --friction exact --mode xy --strain 0.002 --points 2 "
+                 "--line-search on --quiet --log %s", lg);
+        rc = run(a1, out, sizeof out);
+        f = fopen(lg, "r");
+        if (f) {
+            char line[512];
+            while (fgets(line, sizeof line, f)) {
+                halvings += strstr(line, "line search: step x") != NULL;
+                iters += strstr(line, "|R|/f_ref") != NULL;
+            }
+            fclose(f);
+        }
+        th_check(rc == 0 && strstr(out, "newton keep line-search on") && iters > 10 && halvings > 0,
+                 "cli --line-search on --log: in the metadata, halvings and iterations in the log",
+                 "exit %d, %d iterations, %d halvings", rc, iters, halvings);
+        remove(lg);
     }
     {   /* the staggered square array on the paper's cell slides in xy and yx
            (on the doubled cell, --period 2, the rows' relative slide has no

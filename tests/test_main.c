@@ -1,4 +1,4 @@
-/* jamfe test runner. `--quick` skips the slow cases (used under valgrind). */
+/* jamfe test runner. `--quick` skips the slow cases (used under valgrind); `--only NAME` (repeatable) runs tests/test_NAME.c only. */
 #include <string.h>
 #include "harness.h"
 
@@ -23,30 +23,50 @@ void test_particles(void);
 void test_messages(void);
 void test_linesearch(void);
 
+/* In dependency order; `test_jamfe --only cli` (or any of the names,
+   repeatable) runs a part only. */
+static const struct {
+    const char *name;
+    void (*fn)(void);
+} parts[] = {
+    {"linalg", test_linalg},
+    {"material", test_material},
+    {"element", test_element},
+    {"patch", test_patch},
+    {"solver", test_solver},
+    {"periodic", test_periodic},
+    {"geometry", test_geometry},
+    {"particles", test_particles},
+    {"messages", test_messages},
+    {"linesearch", test_linesearch},
+    {"contact", test_contact},
+    {"smooth", test_smooth},
+    {"hertz", test_hertz},
+    {"inp", test_inp},
+    {"inp_images", test_inp_images},
+    {"cli", test_cli},
+    {"tutorials", test_tutorials},
+    {"repo", test_repo},
+};
+
 int main(int argc, char **argv)
 {
-    int i;
-    for (i = 1; i < argc; i++)
+    int i, k, only = 0;
+    for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--quick") == 0) th_quick = 1;
+        else if (strcmp(argv[i], "--only") == 0 && i + 1 < argc) only = ++i;
+        else {
+            fprintf(stderr, "usage: test_jamfe [--quick] [--only NAME]... (NAME: a tests/test_NAME.c)\n");
+            return 2;
+        }
+    }
     printf("jamfe %s tests%s\n", JAMFE_VERSION_STRING, th_quick ? " (quick)" : "");
-    test_linalg();
-    test_material();
-    test_element();
-    test_patch();
-    test_solver();
-    test_periodic();
-    test_geometry();
-    test_particles();
-    test_messages();
-    test_linesearch();
-    test_contact();
-    test_smooth();
-    test_hertz();
-    test_inp();
-    test_inp_images();
-    test_cli();
-    test_tutorials();
-    test_repo();
+    for (k = 0; k < (int)(sizeof parts / sizeof parts[0]); k++) {
+        int run = !only;
+        for (i = 1; i < argc; i++)
+            if (strcmp(argv[i], "--only") == 0 && i + 1 < argc && strcmp(argv[++i], parts[k].name) == 0) run = 1;
+        if (run) parts[k].fn();
+    }
     printf("%d passed, %d failed\n", th_pass, th_fail);
     return th_fail != 0;
 }
