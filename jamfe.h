@@ -2690,7 +2690,7 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
 static void jamfe__contact_commit(jamfe_model *m, jamfe_state *s);
 static void jamfe__contact_switching(const jamfe_model *m, char *why, size_t wl);
 static void jamfe__contact_reset_hints(jamfe_model *m);
-static int jamfe__contact_augment(jamfe_model *m, jamfe_state *s);
+static int jamfe__contact_augment(jamfe_model *m, jamfe_state *s, double *slip_prev);
 
 /* Assemble fint, fH, the residual w->R (free unknowns) and, if want_K, the
    tangent into w->ls: elements, then contact. With dH != NULL, adds the
@@ -3338,8 +3338,9 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
                the multipliers take the converged tractions and Newton is
                repeated until they no longer change (S13 jamfe__contact_augment) */
             int aug, it2 = 0;
+            double slip_prev = HUGE_VAL;
             for (aug = 0; aug < JAMFE__AUG_MAX && r == JAMFE_OK; aug++) {
-                if (jamfe__contact_augment(m, s)) break;
+                if (jamfe__contact_augment(m, s, &slip_prev)) break;
                 r = jamfe__increment(m, s, target, &o, st, st->increments + 1, &it2, why, sizeof why, 0);
                 its_aug += it2; /* (not counted for the increment size: a cost of the law, not of the step) */
             }
@@ -4297,6 +4298,8 @@ static int jamfe__project(const jamfe__cx x[4][3], const jamfe__cx p[3], jamfe__
    facet in a flat neighbourhood) c = 0 and the bilinear facet is kept. */
 #define JAMFE__CAMAX 8 /* facets weighted at one patch corner */
 #define JAMFE__UZAWA 1e-2 /* exact normal law: settled when the contact forces change by this x their sum */
+#define JAMFE__UZAWA_T 1e-4 /* exact stick: settled when every sticking slave's elastic slip is below this x s, */
+#define JAMFE__UZAWA_T_FLOOR 1e-2 /* or below this x s and no longer halving per update (Newton's own floor) */
 
 typedef struct jamfe__surf {
     jamfe__cx x[4][3]; /* corners */
@@ -5918,8 +5921,20 @@ JAMFE_API jamfe_result jamfe_rve_model(jamfe_model *m, const jamfe_rve_opts *ro,
    the tangential ones of the sticking slaves take t_T, with exact normal
    contact the normal ones take t_N (0 where open), both from the converged
    assembly. Returns 1 when none needs an update: every sticking slave's
-   elastic slip is below 1e-4 s (s the exact law's slip scale, 1e-6 of the
-   elastic-slip tolerance), and the contact forces changed by less than
+   elastic slip is below JAMFE__UZAWA_T s (s the exact law's slip scale, 1e-6
+   of the elastic-slip tolerance), or below JAMFE__UZAWA_T_FLOOR s and not
+   half the last update's (*slip_prev; HUGE_VAL at an increment's first
+   call): the slip Newton's tolerance leaves (utol |Du|, 2e-13 to 4e-13 m at
+   mesh 2) can exceed 1e-4 s, and then the updates alternated across the
+   bound, 2.35e-13 and 4.2e-13 m against 2.35e-13, until the cap of
+   JAMFE__AUG_MAX stopped the run (square and staggered R = t/2 in
+   compression, mesh 2; with 1e-3 instead of 1e-2 they stop later, at
+   -0.0034 and -0.008). What the floor costs: on staggered R = t/2 in xy
+   (mesh 4) it moves s by at most 3.1e-4 mu p, while 1e-5 s instead of
+   1e-4 s moves it by up to 7.7e-4: there exact stick is fixed to about 1e-3
+   of mu p by the Uzawa tolerance either way; on the layers and the square
+   cells' runs that converged before the rule it changes nothing. And the
+   contact forces changed by less than
    JAMFE__UZAWA of their sum, sum A |t_N - lambda_N| <= 1e-2 sum A t_N (the
    overclosure left is on average 1e-2 of the penalty's, so the contacts'
    compliance, 3 % of the layers' compressive modulus at mesh 4, is 3e-4).
@@ -5929,18 +5944,20 @@ JAMFE_API jamfe_result jamfe_rve_model(jamfe_model *m, const jamfe_rve_opts *ro,
    forces, 3e-8 of the stress per update); pointwise, or at 1e-4, it never
    settles. The runs are then reproducible only to about the last update's
    change (a mesh read back from a deck: 5e-6 of s_xy on the layers). */
-static int jamfe__contact_augment(jamfe_model *m, jamfe_state *s)
+static int jamfe__contact_augment(jamfe_model *m, jamfe_state *s, double *slip_prev)
 {
     jamfe__cwork *c = (jamfe__cwork *)((jamfe__work *)m->work)->contact;
     double slip = 0, dN = 0, tmax = 0;
-    int k, i, exactT = m->copt.friction == JAMFE_FRICTION_EXACT, exactN = m->copt.normal == JAMFE_NORMAL_EXACT;
+    int k, i, stalled, exactT = m->copt.friction == JAMFE_FRICTION_EXACT, exactN = m->copt.normal == JAMFE_NORMAL_EXACT;
     if (!c) return 1;
     for (k = 0; k < m->n_slaves; k++) {
         if (exactT && c->stat[k] == JAMFE_CONTACT_STICK && s->c_facet[k] >= 0 && c->tT[4 * k + 3] > slip) slip = c->tT[4 * k + 3];
         if (exactN) dN += m->slave_area[k] * fabs(c->tN[k] - s->c_lam[4 * k + 3]);
         tmax += m->slave_area[k] * c->tN[k];
     }
-    if (slip <= 1e-4 * m->s_slip && dN <= JAMFE__UZAWA * tmax) return 1;
+    stalled = slip <= JAMFE__UZAWA_T_FLOOR * m->s_slip && slip > 0.5 * *slip_prev;
+    *slip_prev = slip;
+    if ((slip <= JAMFE__UZAWA_T * m->s_slip || stalled) && dN <= JAMFE__UZAWA * tmax) return 1;
     for (k = 0; k < m->n_slaves; k++) {
         if (exactT && c->stat[k] == JAMFE_CONTACT_STICK && s->c_facet[k] >= 0)
             for (i = 0; i < 3; i++) s->c_lam[4 * k + i] = c->tT[4 * k + i];

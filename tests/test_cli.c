@@ -261,6 +261,17 @@ void test_cli(void)
                  "cli defaults: penalty normal law, smooth surfaces (16 of 32 facets: the arcs), the paper's cell",
                  "exit %d", rc);
     }
+    {   /* exact stick in compression on rounded fibres (mesh 2): the
+           multipliers' updates alternated across the slip bound at Newton's
+           own resolution until 40 updates stopped the run at -0.001 and
+           -0.0025; the floor rule of jamfe__contact_augment accepts them */
+        rc = run("--geometry square --R 0.5 --mesh 2 --friction exact --mode xx --strain -0.01 --quiet", out, sizeof out);
+        th_check(rc == 0 && strstr(out, " xx,-0.01,"), "cli square R = t/2 exact stick, xx to -0.01 (mesh 2): reaches it",
+                 "exit %d", rc);
+        rc = run("--geometry staggered --R 0.5 --mesh 2 --friction exact --mode yy --strain -0.01 --quiet", out, sizeof out);
+        th_check(rc == 0 && strstr(out, " yy,-0.01,"), "cli staggered R = t/2 exact stick, yy to -0.01 (mesh 2): reaches it",
+                 "exit %d", rc);
+    }
     {   /* --line-search on reaches the solver (its halvings are in the
            --log, and in the metadata), and the log has every iteration */
         char lg[512], a1[1024];
