@@ -79,7 +79,9 @@ if [ "$EXISTING" = 1 ]; then
         staggered_R0_xy_p2:xy:staggered-R0-xy staggered_R0_yx_p2:yx:staggered-R0-yx \
         staggered_R0_zx_p2:zx:staggered-R0-zx staggered_R0_xx_p2:xx:staggered-R0-xx-comp \
         square_R0.5_xy_p2:xy:square-R0.5-xy square_R0.5_zx_p2:zx:square-R0.5-zx \
-        square_R0.5_xx_p2:xx:square-R0.5-xx-comp; do
+        square_R0.5_xx_p2:xx:square-R0.5-xx-comp \
+        staggered_R0.5_xy_p2:xy:staggered-R0.5-xy staggered_R0.5_yx_p2:yx:staggered-R0.5-yx \
+        staggered_R0.5_zx_p2:zx:staggered-R0.5-zx staggered_R0.5_xx_p2:xx:staggered-R0.5-xx-comp; do
         d=${e%%:*} rest=${e#*:}
         m=${rest%%:*} rc=${rest#*:}
         deck=$root/build/crosscheck/$d

@@ -11,10 +11,10 @@
 # reference` runs N cases at once; each case runs its jamfe runs one after
 # the other, single-threaded. The runs are cached in build/reference/<case>/
 # (delete a case's directory to recompute it). Without REF_SETS and
-# REF_GEOMS: the committed cases. REF_SETS: paper, alt (default both when
-# REF_GEOMS is given); REF_GEOMS: layers (default when REF_SETS is given),
-# square-R0, square-R0.5, square-R1, staggered-R0, staggered-R0.5,
-# staggered-R1, or all (hours).
+# REF_GEOMS: the committed cases, all 158 (about 4 hours of CPU). REF_SETS:
+# paper, alt (default both when REF_GEOMS is given); REF_GEOMS: layers
+# (default when REF_SETS is given), square-R0, square-R0.5, square-R1,
+# staggered-R0, staggered-R0.5, staggered-R1, or all.
 # Share the machine: `nice -n 15 make -j2 reference`.
 
 REF_PY      = python3 reference/make_reference.py
@@ -27,10 +27,9 @@ REF_MODES_layers = xx-tens xx-comp yy-tens yy-comp xy yx xz
 REF_MODES_fibres = xx-tens xx-comp xy xz yx yy-tens yy-comp yz zx zy zz-tens zz-comp
 ref_cases = $(foreach s,$(1),$(foreach g,$(2),$(foreach m,$(if $(filter layers,$(g)),$(REF_MODES_layers),$(REF_MODES_fibres)),$(s)-$(g)-$(m))))
 ifeq ($(origin REF_SETS)$(origin REF_GEOMS),undefinedundefined)
-# the committed dataset (reference/README.md): the layers and the square
-# R = 0 array at both parameter sets, the staggered R = 0 and square
-# R = t/2 arrays at the paper's
-REF_CASES  := $(call ref_cases,paper alt,layers square-R0) $(call ref_cases,paper,staggered-R0 square-R0.5)
+# the committed dataset (reference/README.md): every cell at both
+# parameter sets
+REF_CASES  := $(call ref_cases,paper alt,$(REF_ALL))
 else
 REF_SETS   ?= paper,alt
 REF_GEOMS  ?= layers
