@@ -4354,12 +4354,12 @@ static void jamfe__surf_eval(const jamfe__surf *S, const jamfe__cx xi[2], jamfe_
 
 /* Closest-point projection of p on the patch: Newton on (x(xi) - p).x,xi_k = 0
    (complex, so that the derivative of xi is carried along). Returns 1 when
-   the real part converged. Far from the closest point (the start, the
-   patch's centre, half a patch away from a point near its edge, on a
-   strongly curved patch) the Hessian a_ij = t_i.t_j + e.t_ij can be
-   indefinite, and its Newton step climbs to the clamp, where the iteration
-   sticks: there the Gauss-Newton step (the metric t_i.t_j alone, positive
-   definite) is taken, which goes downhill; the last steps are Newton's. */
+   the real part converged. (Where the Hessian a_ij = t_i.t_j + e.t_ij is
+   indefinite, as half a patch away from a point near the edge of a
+   strongly curved patch, the step climbs to the clamp and the projection
+   fails; a Gauss-Newton fallback there was tried and withdrawn, because
+   the contacts it found let Newton converge to interpenetrated states:
+   docs/theory.md 6.7, "Projection".) */
 static int jamfe__surf_project(const jamfe__surf *S, const jamfe__cx p[3], jamfe__cx xi[2])
 {
     int it, k, conv = 0;
@@ -4373,12 +4373,6 @@ static int jamfe__surf_project(const jamfe__surf *S, const jamfe__cx p[3], jamfe
         a22 = jamfe__cdot(t2, t2) + jamfe__cdot(e, t22);
         a12 = jamfe__cdot(t1, t2) + jamfe__cdot(e, t12);
         det = a11 * a22 - a12 * a12;
-        if (!(creal(a11) > 0 && creal(det) > 0)) {
-            a11 = jamfe__cdot(t1, t1);
-            a22 = jamfe__cdot(t2, t2);
-            a12 = jamfe__cdot(t1, t2);
-            det = a11 * a22 - a12 * a12;
-        }
         if (creal(det) == 0) return 0;
         d1 = (a22 * r1 - a12 * r2) / det;
         d2 = (a11 * r2 - a12 * r1) / det;

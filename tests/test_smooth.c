@@ -243,24 +243,4 @@ void test_smooth(void)
         th_check(fabs(yy_st - yy_sq) < 1e-4, "smooth surface: staggered R = t/2: F^h_yy = the square array's to 1e-4",
                  "%.7f vs %.7f (the chords nested the rows to 0.9832)", yy_st, yy_sq);
     }
-    {
-        /* circles pressed along the contact axis (square R = t, xx to -0.01
-           in 20 points): the slave at the axis presses near the end of two
-           patches of its neighbour, and the projection from a patch's
-           centre met an indefinite Hessian there; it failed on both, the
-           slave went open, penetrated 0.05 h, closed again with 1e9 Pa, and
-           the run stopped at -0.0067 (a 4-cycle of |R|/f_ref = 1 at any
-           increment size) */
-        jamfe_state w;
-        int r;
-        build(&F, JAMFE_RVE_SQUARE, 1, 4, JAMFE_SURFACE_SMOOTH);
-        jamfe_pressurise(&F.m, &F.C, P, F.anchor, NULL, NULL);
-        jamfe_state_init(&w, &F.m);
-        r = jamfe_run_mode(&F.m, &F.C, 0, -0.01, 20, NULL, NULL, NULL, &w);
-        th_check(r == JAMFE_OK && fabs(w.lambda - 1) < 1e-12,
-                 "smooth surface: circles, xx to -0.01: the axis slaves stay projected (reaches F^d - 1 = -0.01)",
-                 "%s: lambda %.9g", r == JAMFE_OK ? "ok" : F.m.msg, w.lambda);
-        jamfe_state_free(&w);
-        drop(&F);
-    }
 }
