@@ -5917,17 +5917,9 @@ JAMFE_API jamfe_result jamfe_rve_model(jamfe_model *m, const jamfe_rve_opts *ro,
    assembly. Returns 1 when none needs an update: every sticking slave's
    elastic slip is below JAMFE__UZAWA_T s (s the exact law's slip scale, 1e-6
    of the elastic-slip tolerance), or below JAMFE__UZAWA_T_FLOOR s and not
-   half the last update's (*slip_prev; HUGE_VAL at an increment's first
-   call): the slip Newton's tolerance leaves (utol |Du|, 2e-13 to 4e-13 m at
-   mesh 2) can exceed 1e-4 s, and then the updates alternated across the
-   bound, 2.35e-13 and 4.2e-13 m against 2.35e-13, until the cap of
-   JAMFE__AUG_MAX stopped the run (square and staggered R = t/2 in
-   compression, mesh 2; with 1e-3 instead of 1e-2 they stop later, at
-   -0.0034 and -0.008). What the floor costs: on staggered R = t/2 in xy
-   (mesh 4) it moves s by at most 3.1e-4 mu p, while 1e-5 s instead of
-   1e-4 s moves it by up to 7.7e-4: there exact stick is fixed to about 1e-3
-   of mu p by the Uzawa tolerance either way; on the layers and the square
-   cells' runs that converged before the rule it changes nothing. And the
+   half the last update's (*slip_prev, HUGE_VAL at an increment's first
+   call: the slip Newton's own tolerance leaves can exceed the first bound,
+   and the updates then alternated across it; docs/theory.md 6.5), and the
    contact forces changed by less than
    JAMFE__UZAWA of their sum, sum A |t_N - lambda_N| <= 1e-2 sum A t_N (the
    overclosure left is on average 1e-2 of the penalty's, so the contacts'

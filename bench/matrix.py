@@ -498,10 +498,10 @@ def main():
     started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     load0 = os.getloadavg()
     version = sh([binary, "--version"]).splitlines()
-    knobs = "JOBS=%d TIMEOUT=%g%s%s%s" % (a.jobs, a.timeout, " QUICK=1" if a.quick else "",
-                                           (" ONLY='%s'" % a.only) if a.only else "",
-                                           (" COMMIT=%s" % a.commit) if a.commit else "") + \
-        ((" CLI_ARGS='%s'" % a.cli_args) if a.cli_args else "")
+    knobs = "JOBS=%d TIMEOUT=%g%s%s%s%s" % (a.jobs, a.timeout, " QUICK=1" if a.quick else "",
+                                             (" ONLY='%s'" % a.only) if a.only else "",
+                                             (" COMMIT=%s" % a.commit) if a.commit else "",
+                                             (" CLI_ARGS='%s'" % a.cli_args) if a.cli_args else "")
     command = a.command or ("python3 bench/matrix.py " + " ".join(sys.argv[1:]))
 
     setups = {}

@@ -734,19 +734,16 @@ int main(int argc, char **argv)
     k.o = &o;
     k.t0 = now();
     o.threads_set = blas_threads(o.threads);
-    if (o.log) {
-        so.log = fopen(o.log, "w");
-        if (!so.log) {
-            fprintf(stderr, "jamfe: --log %s: cannot write: %s\n", o.log, strerror(errno));
-            return EXIT_BAD_INPUT;
-        }
-    }
     r = build(&o, &m, &anchor);
     if (r != JAMFE_OK) {
         fprintf(stderr, "jamfe: building the model: %s\n", m.msg);
         jamfe_model_free(&m);
-        if (so.log) fclose(so.log);
         return r == JAMFE_ERR_MATERIAL || r == JAMFE_ERR_ARG ? EXIT_BAD_INPUT : 1;
+    }
+    if (o.log && !(so.log = fopen(o.log, "w"))) {
+        fprintf(stderr, "jamfe: --log %s: cannot write: %s\n", o.log, strerror(errno));
+        jamfe_model_free(&m);
+        return EXIT_BAD_INPUT;
     }
     jamfe_state_init(&C, &m);
     jamfe_state_init(&w, &m);

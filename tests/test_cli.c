@@ -37,6 +37,18 @@ static int csv_rows(const char *path)
     return bad || !last_nl ? -1 : rows;
 }
 
+/* Lines of a file that contain needle (0 if the file cannot be read). */
+static int lines_with(const char *path, const char *needle)
+{
+    char line[512];
+    int n = 0;
+    FILE *f = fopen(path, "r");
+    if (!f) return 0;
+    while (fgets(line, sizeof line, f)) n += strstr(line, needle) != NULL;
+    fclose(f);
+    return n;
+}
+
 /* Kill a long run with SIGKILL once it has written some rows: what is on
    disk must be whole rows, and the Step C restart file complete (it reads
    back) or absent, never half-written under its name. */
@@ -275,21 +287,13 @@ void test_cli(void)
     {   /* --line-search on reaches the solver (its halvings are in the
            --log, and in the metadata), and the log has every iteration */
         char lg[512], a1[1024];
-        FILE *f;
-        int halvings = 0, iters = 0;
+        int halvings, iters;
         th_path(lg, sizeof lg, "cli_ls.log");
         snprintf(a1, sizeof a1, "--geometry square --mesh 2 --friction exact --mode xy --strain 0.002 --points 2 "
                  "--line-search on --quiet --log %s", lg);
         rc = run(a1, out, sizeof out);
-        f = fopen(lg, "r");
-        if (f) {
-            char line[512];
-            while (fgets(line, sizeof line, f)) {
-                halvings += strstr(line, "line search: step x") != NULL;
-                iters += strstr(line, "|R|/f_ref") != NULL;
-            }
-            fclose(f);
-        }
+        halvings = lines_with(lg, "line search: step x");
+        iters = lines_with(lg, "|R|/f_ref");
         th_check(rc == 0 && strstr(out, "newton keep line-search on") && iters > 10 && halvings > 0,
                  "cli --line-search on --log: in the metadata, halvings and iterations in the log",
                  "exit %d, %d iterations, %d halvings", rc, iters, halvings);

@@ -51,10 +51,11 @@ static const struct {
 
 int main(int argc, char **argv)
 {
-    int i, k, only = 0;
+    const char *only[64];
+    int i, k, n_only = 0;
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--quick") == 0) th_quick = 1;
-        else if (strcmp(argv[i], "--only") == 0 && i + 1 < argc) only = ++i;
+        else if (strcmp(argv[i], "--only") == 0 && i + 1 < argc && n_only < 64) only[n_only++] = argv[++i];
         else {
             fprintf(stderr, "usage: test_jamfe [--quick] [--only NAME]... (NAME: a tests/test_NAME.c)\n");
             return 2;
@@ -62,9 +63,8 @@ int main(int argc, char **argv)
     }
     printf("jamfe %s tests%s\n", JAMFE_VERSION_STRING, th_quick ? " (quick)" : "");
     for (k = 0; k < (int)(sizeof parts / sizeof parts[0]); k++) {
-        int run = !only;
-        for (i = 1; i < argc; i++)
-            if (strcmp(argv[i], "--only") == 0 && i + 1 < argc && strcmp(argv[++i], parts[k].name) == 0) run = 1;
+        int run = n_only == 0;
+        for (i = 0; i < n_only; i++) run |= strcmp(only[i], parts[k].name) == 0;
         if (run) parts[k].fn();
     }
     printf("%d passed, %d failed\n", th_pass, th_fail);
