@@ -81,13 +81,16 @@
      S12 Output: VTK files (jamfe_write_vtu)
      S13 Contact over the super-cell images:
            smooth master surfaces (Nagata patches): jamfe__surf_make, jamfe__surf_eval
-           closest-point search: jamfe__closest, jamfe__try_facet
+             (their limiter where a contact zone flattened: jamfe__edge_sigma)
+           closest-point search: jamfe__closest, jamfe__try_facet (slaves held
+             at kinks: jamfe__held_normal)
            gap, normal law and friction of one slave: jamfe__contact_kernel
            friction return map: jamfe__friction_return_map (and the anchor
              update of elastic slip: jamfe__slip_anchor)
            complex-step tangent and assembly: jamfe__contact_assemble
            commit of a converged increment: jamfe__contact_commit
            exact laws (Uzawa): jamfe__contact_augment
+           no converged state with bodies inside each other: jamfe__overlap
            the RVE's gaps, anchor and fibre locks: jamfe_rve_constrain
 
    The theory behind each section is in docs/theory.md, which names the
@@ -111,7 +114,11 @@
 
 #ifndef JAMFE_API
 #ifdef JAMFE_STATIC
+#if defined(__GNUC__) || defined(__clang__)
+#define JAMFE_API static __attribute__((unused)) /* a unit need not call them all (-Wunused-function) */
+#else
 #define JAMFE_API static
+#endif
 #else
 #define JAMFE_API extern
 #endif
@@ -679,6 +686,14 @@ JAMFE_API jamfe_result jamfe_rve_model(jamfe_model *m, const jamfe_rve_opts *ro,
 JAMFE_API int jamfe_find_particles(const jamfe_model *m, int max, double centre[][3], int *prismatic);
 /* Counts of slave nodes in contact: sticking and slipping. */
 JAMFE_API void jamfe_contact_count(const jamfe_model *m, const jamfe_state *s, int *stick, int *slip);
+/* Interpenetration in state s: the largest depth (m) by which a slave node
+   lies inside another body, or another image of its own (the distance to
+   that body's nearest contact facet); *node and *body (may be NULL) say
+   where (-1: none inside). With contact holding every slave it is the
+   normal law's overclosure (penalty: t_N / eps_N); the solver rejects a
+   converged increment where it exceeds JAMFE_OVERLAP_MAX h_contact. */
+JAMFE_API double jamfe_overlap(jamfe_model *m, const jamfe_state *s, int *node, int *body);
+#define JAMFE_OVERLAP_MAX 0.05
 /* Number of contact facets whose master surface is a smooth (Nagata) patch
    rather than the bilinear facet (0 with JAMFE_SURFACE_FACETED). */
 JAMFE_API int jamfe_contact_smooth_facets(const jamfe_model *m);
@@ -2691,6 +2706,7 @@ static void jamfe__contact_commit(jamfe_model *m, jamfe_state *s);
 static void jamfe__contact_switching(const jamfe_model *m, char *why, size_t wl);
 static void jamfe__contact_reset_hints(jamfe_model *m);
 static int jamfe__contact_augment(jamfe_model *m, jamfe_state *s, double *slip_prev);
+static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, int *body);
 
 /* Assemble fint, fH, the residual w->R (free unknowns) and, if want_K, the
    tangent into w->ls: elements, then contact. With dH != NULL, adds the
@@ -3347,6 +3363,19 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             if (r == JAMFE_OK && aug == JAMFE__AUG_MAX) {
                 snprintf(why, sizeof why, "augmented Lagrangian: the multipliers did not settle in %d updates",
                          JAMFE__AUG_MAX);
+                r = JAMFE_ERR_CONVERGENCE;
+            }
+        }
+        if (r == JAMFE_OK && m->n_slaves > 0) {
+            /* a converged state is an answer only if no body is inside
+               another: a slave that no contact holds (its projection failed,
+               or it lies beyond any facet that faces it) lets Newton converge
+               to interpenetrated states (docs/theory.md 6.8) */
+            int nd, bd;
+            double d = jamfe__overlap(m, s, &nd, &bd);
+            if (d > JAMFE_OVERLAP_MAX * m->h_contact) {
+                snprintf(why, sizeof why, "interpenetration: node %d lies %.3g h_contact inside body %d", nd,
+                         d / m->h_contact, bd);
                 r = JAMFE_ERR_CONVERGENCE;
             }
         }
@@ -4307,10 +4336,15 @@ typedef struct jamfe__surf {
     jamfe__cx n[4][3]; /* nodal normals (smooth only) */
     jamfe__cx sl[4];   /* |sum w_f nu_f| at each corner (smooth only) */
     int smooth;
+    int limited;       /* bit j: edge j's curvature vector is limited (jamfe__edge_sigma) */
 } jamfe__surf;
 
 static const int jamfe__edge[4][2] = {{0, 1}, {1, 2}, {3, 2}, {0, 3}};
 #define JAMFE__ETA2 1e-16
+#define JAMFE__NAGATA_R1 0.25  /* the tangential term of c is exact up to this x |d| (curved sections: ~0), */
+#define JAMFE__NAGATA_RMAX 0.5 /* and never longer than this x |d|: the edge's speed stays >= |d|/2 */
+#define JAMFE__HOLD_XI 1.25    /* a point held on a patch's edge projected at most this far out, */
+#define JAMFE__HOLD_DEPTH 0.05 /* and lies within this x the patch's size of it (jamfe__try_facet) */
 
 /* The patch of facet f from its points P (P[0..3] its corners, then the
    points of the neighbouring facets that the nodal normals need). */
@@ -4354,13 +4388,12 @@ static void jamfe__surf_eval(const jamfe__surf *S, const jamfe__cx xi[2], jamfe_
 
 /* Closest-point projection of p on the patch: Newton on (x(xi) - p).x,xi_k = 0
    (complex, so that the derivative of xi is carried along). Returns 1 when
-   the real part converged. (Where the Hessian a_ij = t_i.t_j + e.t_ij is
-   indefinite, as half a patch away from a point near the edge of a
-   strongly curved patch, the step climbs to the clamp and the projection
-   fails; a Gauss-Newton fallback there was tried and withdrawn, because
-   the contacts it found let Newton converge to interpenetrated states:
-   docs/theory.md 6.7, "Projection".) */
-static int jamfe__surf_project(const jamfe__surf *S, const jamfe__cx p[3], jamfe__cx xi[2])
+   the real part converged. (It failed, the Hessian a_ij = t_i.t_j + e.t_ij
+   indefinite half a patch away, on edges whose curve had stopped at one end:
+   the limiter of jamfe__edge_sigma removes them, docs/theory.md 6.7.) Bit k
+   of hold: xi_k stays at its value (a point held on an edge of the patch,
+   jamfe__try_facet). */
+static int jamfe__surf_project(const jamfe__surf *S, const jamfe__cx p[3], jamfe__cx xi[2], int hold)
 {
     int it, k, conv = 0;
     for (it = 0; it < 30; it++) {
@@ -4372,6 +4405,14 @@ static int jamfe__surf_project(const jamfe__surf *S, const jamfe__cx p[3], jamfe
         a11 = jamfe__cdot(t1, t1) + jamfe__cdot(e, t11);
         a22 = jamfe__cdot(t2, t2) + jamfe__cdot(e, t22);
         a12 = jamfe__cdot(t1, t2) + jamfe__cdot(e, t12);
+        if (hold & 1) { /* xi_1 held on an edge of the patch: Newton in xi_2 alone */
+            a12 = r1 = 0;
+            a11 = 1;
+        }
+        if (hold & 2) {
+            a12 = r2 = 0;
+            a22 = 1;
+        }
         det = a11 * a22 - a12 * a12;
         if (creal(det) == 0) return 0;
         d1 = (a22 * r1 - a12 * r2) / det;
@@ -4387,6 +4428,24 @@ static int jamfe__surf_project(const jamfe__surf *S, const jamfe__cx p[3], jamfe
         }
     }
     return 0;
+}
+
+/* The normal at a point held on an edge of a smooth patch (jamfe__try_facet):
+   the corners' nodal normals interpolated along the edge, normalised. Both
+   patches at a kink have the same nodal normals there, so the contact
+   force does not depend on which of them holds the slave (the patches' own
+   normals differ by the kink). */
+static void jamfe__held_normal(const jamfe__surf *S, const jamfe__cx xi[2], jamfe__cx n[3])
+{
+    const double(*cc)[2] = jamfe__quad_corner;
+    jamfe__cx l;
+    int a, k;
+    for (k = 0; k < 3; k++) {
+        n[k] = 0;
+        for (a = 0; a < 4; a++) n[k] += 0.25 * (1 + cc[a][0] * xi[0]) * (1 + cc[a][1] * xi[1]) * S->n[a][k];
+    }
+    l = csqrt(jamfe__cdot(n, n));
+    for (k = 0; k < 3; k++) n[k] /= l;
 }
 
 /* The share of a force s v applied at the surface point x(xi) that each
@@ -4411,6 +4470,7 @@ struct jamfe__cwork {
     double *x;         /* [3 n_nodes] current positions */
     int *cur_f, *cur_i;/* [n_slaves] current pairing */
     double *cur_xi;    /* [2 n_slaves] */
+    unsigned char *cur_hold; /* [n_slaves] held xi components of the pairing (jamfe__try_facet) */
     int *stat;         /* [n_slaves] jamfe_contact_status of the last assembly */
     int n_switch[2], first_switch; /* slaves whose status the last assembly changed: opened or
                                       closed, stick <-> slip; the first of them (-1: none) */
@@ -4443,6 +4503,7 @@ static void jamfe__cwork_free(struct jamfe__cwork *c)
     JAMFE_FREE(c->cur_f);
     JAMFE_FREE(c->cur_i);
     JAMFE_FREE(c->cur_xi);
+    JAMFE_FREE(c->cur_hold);
     JAMFE_FREE(c->stat);
     JAMFE_FREE(c->tN);
     JAMFE_FREE(c->ns);
@@ -4497,11 +4558,38 @@ static jamfe__cx jamfe__facet_z(const jamfe__cx (*P)[3], const unsigned char q[4
     return csqrt(jamfe__cdot(z, z));
 }
 
+/* The limiter on Nagata's tangential term -(m.d)/(|e|^2 + eta^2) e of edge
+   (d, q = jamfe__edge_geom's products): that term has the length r |d| with
+   r = |m.d| |e| / ((|e|^2 + eta^2) |d|). Where the chord is tilted against
+   end normals that are nearly parallel (a contact zone flattened between
+   two curved nodes) r reaches 1: the edge curve then stops (speed d + c = 0)
+   at one end and the projection on the patch fails (docs/theory.md 6.7,
+   "Limiter"). Above r1 the term is scaled by sigma = S(r)/r,
+   S = r1 + w tanh((r - r1)/w), w = rmax - r1: smooth (C2), S < rmax. Returns
+   sigma and, for the chain rule, rho = r/(m.d) and dsig = dsigma/dr (both 0
+   where sigma = 1, below r1, which is every edge of a circle's patches). */
+static jamfe__cx jamfe__edge_sigma(const jamfe__cx d[3], const jamfe__cx q[4], jamfe__cx *rho, jamfe__cx *dsig)
+{
+    const double w = JAMFE__NAGATA_RMAX - JAMFE__NAGATA_R1;
+    jamfe__cx den = q[1] + JAMFE__ETA2, r, th, S;
+    *rho = (creal(q[3]) < 0 ? -1.0 : 1.0) * csqrt(q[1]) / (den * csqrt(jamfe__cdot(d, d)));
+    r = *rho * q[3];
+    if (!(creal(r) > JAMFE__NAGATA_R1)) {
+        *rho = *dsig = 0;
+        return 1;
+    }
+    th = ctanh((r - JAMFE__NAGATA_R1) / w);
+    S = JAMFE__NAGATA_R1 + w * th;
+    *dsig = ((1 - th * th) * r - S) / (r * r);
+    return S / r;
+}
+
 static void jamfe__surf_make(const struct jamfe__cwork *cw, int f, const jamfe__cx (*P)[3], jamfe__surf *S)
 {
     int a, j, k;
     memcpy(S->x, P, sizeof S->x);
     S->smooth = cw->pn[f] > 0;
+    S->limited = 0;
     if (!S->smooth) return;
     for (a = 0; a < 4; a++) { /* nodal normals: weighted sum of the unit normals around the corner */
         jamfe__cx sm[3] = {0, 0, 0};
@@ -4515,9 +4603,11 @@ static void jamfe__surf_make(const struct jamfe__cwork *cw, int f, const jamfe__
         for (k = 0; k < 3; k++) S->n[a][k] = sm[k] / S->sl[a];
     }
     for (j = 0; j < 4; j++) { /* curvature vector of each edge */
-        jamfe__cx d[3], mv[3], e[3], q[4];
+        jamfe__cx d[3], mv[3], e[3], q[4], rho, dsig, sig;
         jamfe__edge_geom(S, j, d, mv, e, q);
-        for (k = 0; k < 3; k++) S->c[j][k] = -q[2] / q[0] * mv[k] - q[3] / (q[1] + JAMFE__ETA2) * e[k];
+        sig = jamfe__edge_sigma(d, q, &rho, &dsig);
+        if (dsig != 0) S->limited |= 1 << j;
+        for (k = 0; k < 3; k++) S->c[j][k] = -q[2] / q[0] * mv[k] - sig * q[3] / (q[1] + JAMFE__ETA2) * e[k];
     }
 }
 
@@ -4540,9 +4630,11 @@ static void jamfe__surf_force(const struct jamfe__cwork *cw, int f, const jamfe_
     beta[3] = w * (1 - w) * (1 - u);
     memset(Gn, 0, sizeof Gn); /* d(v . x)/d n_a */
     for (j = 0; j < 4; j++) {
-        /* q = v.c = -(e.d)(v.m)/|m|^2 - (m.d)(v.e)/den, den = |e|^2 + eta^2 */
+        /* q = v.c = -(e.d)(v.m)/|m|^2 - sigma T, T = (m.d)(v.e)/den,
+           den = |e|^2 + eta^2; where the limiter acts, sigma's own
+           derivatives through r = rho (m.d) (jamfe__edge_sigma) too */
         const int a0 = jamfe__edge[j][0], b0 = jamfe__edge[j][1];
-        jamfe__cx d[3], mv[3], e[3], q4[4], mm, ed, md, vm, ve, den, sb;
+        jamfe__cx d[3], mv[3], e[3], q4[4], mm, ed, md, vm, ve, den, sb, sig, rho, dsig, Ts, r;
         jamfe__edge_geom(S, j, d, mv, e, q4);
         mm = q4[0];
         ed = q4[2];
@@ -4551,10 +4643,18 @@ static void jamfe__surf_force(const struct jamfe__cwork *cw, int f, const jamfe_
         ve = jamfe__cdot(v, e);
         den = q4[1] + JAMFE__ETA2;
         sb = -s * beta[j];
+        sig = jamfe__edge_sigma(d, q4, &rho, &dsig);
+        Ts = dsig * md * ve / den; /* T dsigma/dr */
+        r = rho * md;
         for (k = 0; k < 3; k++) {
-            jamfe__cx qd = -vm / mm * e[k] - ve / den * mv[k];
-            jamfe__cx qm = -ed * (v[k] / mm - 2 * vm * mv[k] / (mm * mm)) - d[k] * ve / den;
-            jamfe__cx qe = -d[k] * vm / mm - md * (v[k] / den - 2 * ve * e[k] / (den * den));
+            jamfe__cx qd = -vm / mm * e[k] - sig * ve / den * mv[k];
+            jamfe__cx qm = -ed * (v[k] / mm - 2 * vm * mv[k] / (mm * mm)) - sig * d[k] * ve / den;
+            jamfe__cx qe = -d[k] * vm / mm - sig * md * (v[k] / den - 2 * ve * e[k] / (den * den));
+            if (dsig != 0) { /* dr/dd = rho m - r d/|d|^2, dr/dm = rho d, dr/de = r e (1/|e|^2 - 2/den) */
+                qd -= Ts * (rho * mv[k] - r * d[k] / jamfe__cdot(d, d));
+                qm -= Ts * rho * d[k];
+                qe -= Ts * r * e[k] * (1 / q4[1] - 2 / den);
+            }
             g[3 * b0 + k] += sb * qd;
             g[3 * a0 + k] -= sb * qd;
             Gn[a0][k] += sb * 0.5 * (qm - qe);
@@ -4662,6 +4762,7 @@ static void jamfe__patch(const jamfe_model *m, const jamfe__cwork *c, const doub
 typedef struct jamfe__cpar {
     double A, eps_n, mu, s;
     double kT; /* exact stick: the tangential penalty of the augmented Lagrangian (0: elastic slip) */
+    int hold;  /* the contact point is held on an edge of a smooth patch (jamfe__try_facet) */
 } jamfe__cpar;
 
 /* ---- Coulomb friction: the return map ----
@@ -4724,7 +4825,7 @@ static jamfe_contact_status jamfe__contact_kernel(const jamfe__cpar *cp, const j
     xi[1] = xi0[1];
     *tN_out = 0;
     jamfe__surf_make(cw, fc, x + 1, &S);
-    if (S.smooth) jamfe__surf_project(&S, x[0], xi);
+    if (S.smooth) jamfe__surf_project(&S, x[0], xi, cp->hold);
     else jamfe__project(x + 1, x[0], xi);
     if (xi_out) {
         xi_out[0] = creal(xi[0]);
@@ -4733,10 +4834,9 @@ static jamfe_contact_status jamfe__contact_kernel(const jamfe__cpar *cp, const j
     jamfe__surf_eval(&S, xi, xc, t1, t2, NULL, NULL, NULL);
     jamfe__ccross(t1, t2, n);
     nn = csqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    for (k = 0; k < 3; k++) {
-        n[k] /= nn;
-        g += (x[0][k] - xc[k]) * n[k];
-    }
+    for (k = 0; k < 3; k++) n[k] /= nn;
+    if (cp->hold && S.smooth) jamfe__held_normal(&S, xi, n);
+    for (k = 0; k < 3; k++) g += (x[0][k] - xc[k]) * n[k];
     /* normal law: t_N = <lambda_N - eps_N g>, the penalty with lambda_N = 0 */
     tN = lam[3] - cp->eps_n * g;
     if (!(creal(tN) > 0)) return JAMFE_CONTACT_OPEN;
@@ -5136,13 +5236,14 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     c->cur_f = (int *)jamfe__calloc((size_t)ns, sizeof(int));
     c->cur_i = (int *)jamfe__calloc((size_t)ns, sizeof(int));
     c->cur_xi = (double *)jamfe__calloc(2 * (size_t)ns, sizeof(double));
+    c->cur_hold = (unsigned char *)jamfe__calloc((size_t)ns, 1);
     c->stat = (int *)jamfe__calloc((size_t)ns, sizeof(int));
     c->tN = (double *)jamfe__calloc((size_t)ns, sizeof(double));
     c->ns = (double *)jamfe__calloc(3 * (size_t)ns, sizeof(double));
     c->sbody = (int *)jamfe__calloc((size_t)ns, sizeof(int));
     c->tT = (double *)jamfe__calloc(4 * (size_t)ns, sizeof(double));
     c->Ke = (double *)jamfe__calloc(9 * JAMFE__NLMAX * JAMFE__NLMAX, sizeof(double));
-    if (!c->x || !c->cur_f || !c->cur_i || !c->cur_xi || !c->stat || !c->tN || !c->ns || !c->sbody || !c->tT || !c->Ke ||
+    if (!c->x || !c->cur_f || !c->cur_i || !c->cur_xi || !c->cur_hold || !c->stat || !c->tN || !c->ns || !c->sbody || !c->tT || !c->Ke ||
 
         jamfe__contact_patches(m, c, NULL) != JAMFE_OK) {
         jamfe__cwork_free(c);
@@ -5272,14 +5373,15 @@ static jamfe_result jamfe__contact_bins(jamfe_model *m, jamfe__cwork *c)
 }
 
 /* Projection of p on facet f of image img for slave k: inside within
-   tol, facing, nearer than *best. Updates *best, xio on success. */
+   tol, facing, nearer than *best. Updates *best, xio on success, and *holdo
+   (the components of xi held on an edge, when hold_ok allows that). */
 static int jamfe__try_facet(const jamfe_model *m, const jamfe__cwork *c, const double F[9], int k, const double p[3],
-                            int f, int img, double tol, double *best, double xio[2])
+                            int f, int img, double tol, int hold_ok, double *best, double xio[2], unsigned char *holdo)
 {
     jamfe__surf S;
     jamfe__cx pc[3], xi[2] = {0, 0}, xcc[3], t1c[3], t2c[3];
-    double xc[3], dist = 0, t1[3], t2[3], nm[3], dot;
-    int a, kk;
+    double xc[3], dist = 0, t1[3], t2[3], nm[3], dot, size = 0;
+    int a, kk, hold = 0;
     if (img == 13 && m->facet_body[f] == c->sbody[k]) return 0; /* no self-contact in the master cell */
     jamfe__patch(m, c, F, f, img, &S);
     { /* cheap rejection: the facet's bounding box, grown by the tolerance
@@ -5294,6 +5396,7 @@ static int jamfe__try_facet(const jamfe_model *m, const jamfe__cwork *c, const d
             }
             if (hi[kk] - lo[kk] > ext) ext = hi[kk] - lo[kk];
         }
+        size = ext;
         ext *= 2 * tol + 1e-9;
         if (S.smooth)
             for (a = 0; a < 4; a++) {
@@ -5308,9 +5411,39 @@ static int jamfe__try_facet(const jamfe_model *m, const jamfe__cwork *c, const d
         if (!(dist < *best * *best)) return 0;
     }
     for (a = 0; a < 3; a++) pc[a] = p[a];
-    if (!(S.smooth ? jamfe__surf_project(&S, pc, xi) : jamfe__project((const jamfe__cx(*)[3])S.x, pc, xi))) return 0;
+    if (!(S.smooth ? jamfe__surf_project(&S, pc, xi, 0) : jamfe__project((const jamfe__cx(*)[3])S.x, pc, xi))) return 0;
     if (c->tlen[k] > 0 && tol < 0.5) tol = 0.5; /* edge slaves: see below */
-    if (fabs(creal(xi[0])) > 1 + tol || fabs(creal(xi[1])) > 1 + tol) return 0;
+    {
+        /* On a smooth patch the closest point beyond an edge is the
+           neighbouring patch's. Beyond an edge where the limiter of
+           jamfe__edge_sigma left a kink (an end of a limited curve: edges
+           0, 2 run along xi_1, 1 and 3 along xi_2) the patch is not
+           extrapolated, and a slave that neither side's projection takes (it
+           lies behind the kink) is held on the edge, at the point of this
+           patch nearest to it: no slave falls between two patches. It must
+           be a constrained minimum (the distance falls outwards across each
+           held edge) and shallow (docs/theory.md 6.7, "Kinks"). */
+        const double lim = 1 + 1e-9;
+        int out0 = fabs(creal(xi[0])) > lim, out1 = fabs(creal(xi[1])) > lim, fk;
+        int kink = S.smooth && c->tlen[k] == 0 && ((out0 && (S.limited & 5)) || (out1 && (S.limited & 10)));
+        if (kink || fabs(creal(xi[0])) > 1 + tol || fabs(creal(xi[1])) > 1 + tol) {
+            if (!kink || !hold_ok || fabs(creal(xi[0])) > JAMFE__HOLD_XI || fabs(creal(xi[1])) > JAMFE__HOLD_XI)
+                return 0;
+            for (kk = 0; kk < 2; kk++)
+                if (kk == 0 ? out0 : out1) {
+                    xi[kk] = creal(xi[kk]) > 0 ? 1 : -1;
+                    hold |= 1 << kk;
+                }
+            fk = hold == 1 ? 1 : 0; /* the free component */
+            if (hold != 3) {
+                if (!jamfe__surf_project(&S, pc, xi, hold)) return 0;
+                if (fabs(creal(xi[fk])) > lim) {
+                    xi[fk] = creal(xi[fk]) > 0 ? 1 : -1;
+                    hold = 3;
+                }
+            }
+        }
+    }
     xi[0] = creal(xi[0]);
     xi[1] = creal(xi[1]);
     jamfe__surf_eval(&S, xi, xcc, t1c, t2c, NULL, NULL, NULL);
@@ -5319,9 +5452,24 @@ static int jamfe__try_facet(const jamfe_model *m, const jamfe__cwork *c, const d
         t1[kk] = creal(t1c[kk]);
         t2[kk] = creal(t2c[kk]);
     }
+    if (hold) {
+        double g1 = 0, g2 = 0, d2 = 0;
+        for (kk = 0; kk < 3; kk++) {
+            g1 += (xc[kk] - p[kk]) * t1[kk]; /* d(|x - p|^2/2)/d xi_1 */
+            g2 += (xc[kk] - p[kk]) * t2[kk];
+            d2 += (xc[kk] - p[kk]) * (xc[kk] - p[kk]);
+        }
+        if (((hold & 1) && creal(xi[0]) * g1 > 0) || ((hold & 2) && creal(xi[1]) * g2 > 0)) return 0;
+        if (!(sqrt(d2) <= JAMFE__HOLD_DEPTH * size)) return 0;
+    }
     /* facing surfaces only: a slave lies on its own surface's periodic
        continuation (same normal), which is not a contact partner */
     jamfe__cross3(t1, t2, nm);
+    if (hold) { /* the normal of a held point: jamfe__held_normal */
+        jamfe__cx nc[3];
+        jamfe__held_normal(&S, xi, nc);
+        for (kk = 0; kk < 3; kk++) nm[kk] = creal(nc[kk]);
+    }
     dot = (nm[0] * c->ns[3 * k] + nm[1] * c->ns[3 * k + 1] + nm[2] * c->ns[3 * k + 2]) / jamfe__norm3(nm);
     if (!(dot < -0.3)) return 0;
     dist = 0;
@@ -5357,6 +5505,7 @@ static int jamfe__try_facet(const jamfe_model *m, const jamfe__cwork *c, const d
     *best = dist;
     xio[0] = creal(xi[0]);
     xio[1] = creal(xi[1]);
+    *holdo = (unsigned char)hold;
     return 1;
 }
 
@@ -5367,15 +5516,19 @@ static int jamfe__try_facet(const jamfe_model *m, const jamfe__cwork *c, const d
    facets back and forth at an edge between Newton iterations (a kink of
    the faceted surface) would make the iteration chatter. Returns 0 if none. */
 static int jamfe__closest(jamfe_model *m, jamfe__cwork *c, const double F[9], int k, const double p[3],
-                          double rad, int hint_f, int hint_i, int *fo, int *io, double xio[2])
+                          double rad, int hint_f, int hint_i, int *fo, int *io, double xio[2], unsigned char *holdo)
 {
     int b[3], q, d, found = 0;
     double best = rad + c->tlen[k]; /* (edge slaves score distance plus the part of their strip uncovered) */
-    if (hint_f >= 0 && c->tlen[k] == 0 && jamfe__try_facet(m, c, F, k, p, hint_f, hint_i, 0.02, &best, xio)) {
+    unsigned char h = 0, hfound = 0;
+    if (hint_f >= 0 && c->tlen[k] == 0 && !(holdo && *holdo) &&
+        jamfe__try_facet(m, c, F, k, p, hint_f, hint_i, 0.02, 0, &best, xio, &h)) {
         *fo = hint_f;
         *io = hint_i;
+        if (holdo) *holdo = 0;
         return 1;
     }
+    if (holdo) *holdo = 0;
     if (!c->binned && jamfe__contact_bins(m, c) != JAMFE_OK) {
         c->oom = 1;
         return 0;
@@ -5387,12 +5540,14 @@ static int jamfe__closest(jamfe_model *m, jamfe__cwork *c, const double F[9], in
     q = b[0] + c->nb[0] * (b[1] + c->nb[1] * b[2]);
     for (d = c->cell_start[q]; d < c->cell_start[q + 1]; d++) {
         int f = c->cell_list[d] / 27, img = c->cell_list[d] % 27;
-        if (jamfe__try_facet(m, c, F, k, p, f, img, 1e-6, &best, xio)) {
+        if (jamfe__try_facet(m, c, F, k, p, f, img, 1e-6, 1, &best, xio, &h)) {
             *fo = f;
             *io = img;
+            hfound = h;
             found = 1;
         }
     }
+    if (holdo) *holdo = hfound;
     return found;
 }
 
@@ -5451,12 +5606,14 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
         c->stat[k] = JAMFE_CONTACT_OPEN;
         c->tN[k] = 0;
         for (i = 0; i < 3; i++) p[i] = c->x[3 * (size_t)sn + i];
-        if (!jamfe__closest(m, c, F, k, p, rad, c->cur_f[k], c->cur_i[k], &c->cur_f[k], &c->cur_i[k], c->cur_xi + 2 * k)) {
+        if (!jamfe__closest(m, c, F, k, p, rad, c->cur_f[k], c->cur_i[k], &c->cur_f[k], &c->cur_i[k], c->cur_xi + 2 * k,
+                            c->cur_hold + k)) {
             c->cur_f[k] = -1;
             jamfe__count_switch(c, k, prev, JAMFE_CONTACT_OPEN);
             continue;
         }
         cp.A = m->slave_area[k];
+        cp.hold = c->cur_hold[k];
         has_anchor = s->c_facet[k] >= 0 && m->copt.mu > 0; /* no friction: no anchor to couple */
         npc = jamfe__npatch(c, c->cur_f[k]);
         nl = 1 + npc + (has_anchor ? jamfe__npatch(c, s->c_facet[k]) : 0);
@@ -5513,7 +5670,7 @@ static void jamfe__contact_commit(jamfe_model *m, jamfe_state *s)
             /* exact stick while sliding: the multiplier holds the Coulomb
                traction and the anchor moves to the slave (no elastic slip) */
             for (i = 0; i < 3; i++) s->c_lam[4 * k + i] = c->tT[4 * k + i];
-            if (jamfe__closest(m, c, F, k, p, rad, -1, 0, &f, &im, xi)) {
+            if (jamfe__closest(m, c, F, k, p, rad, -1, 0, &f, &im, xi, NULL)) {
                 s->c_facet[k] = f;
                 s->c_img[k] = im;
                 s->c_xi[2 * k] = xi[0];
@@ -5547,7 +5704,7 @@ static void jamfe__contact_commit(jamfe_model *m, jamfe_state *s)
                 for (i = 0; i < 3; i++) n[i] /= nl;
             }
             jamfe__slip_anchor(p, xan, n, m->s_slip, L);
-            if (jamfe__closest(m, c, F, k, L, rad, -1, 0, &f, &im, xi)) {
+            if (jamfe__closest(m, c, F, k, L, rad, -1, 0, &f, &im, xi, NULL)) {
                 s->c_facet[k] = f;
                 s->c_img[k] = im;
                 s->c_xi[2 * k] = xi[0];
@@ -5557,7 +5714,7 @@ static void jamfe__contact_commit(jamfe_model *m, jamfe_state *s)
         }
         /* open (or new contact): anchor at the current closest point */
         for (i = 0; i < 4; i++) s->c_lam[4 * k + i] = 0.0;
-        if (jamfe__closest(m, c, F, k, p, rad, -1, 0, &f, &im, xi)) {
+        if (jamfe__closest(m, c, F, k, p, rad, -1, 0, &f, &im, xi, NULL)) {
             s->c_facet[k] = f;
             s->c_img[k] = im;
             s->c_xi[2 * k] = xi[0];
@@ -5958,6 +6115,132 @@ static void jamfe__contact_reset_hints(jamfe_model *m)
     int k;
     if (!c) return;
     for (k = 0; k < m->n_slaves; k++) c->cur_f[k] = -1;
+}
+
+/* ---- Interpenetration ----
+   A slave p is inside body b (image img) if it lies in one of b's
+   hexahedra: the trilinear map x(xi) = p solved by Newton, |xi_i| <= 1 (a
+   slave on a face of b, as on a periodic seam, has depth 0).
+   Its depth is the distance to the nearest of b's contact facets (bilinear,
+   the projection clamped to the facet). Bounding boxes of the bodies and of
+   the elements make it cheap; it runs once per converged increment. */
+static int jamfe__in_hex(const double xe[8][3], const double p[3])
+{
+    static const double sg[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
+                                    {-1, -1, 1},  {1, -1, 1},  {1, 1, 1},  {-1, 1, 1}};
+    double xi[3] = {0, 0, 0};
+    int it, a, i, j;
+    for (it = 0; it < 20; it++) {
+        double r[3], J[9], Ji[9], d[3], det, dn = 0;
+        for (i = 0; i < 3; i++) r[i] = -p[i];
+        memset(J, 0, sizeof J);
+        for (a = 0; a < 8; a++) {
+            double f0 = 1 + sg[a][0] * xi[0], f1 = 1 + sg[a][1] * xi[1], f2 = 1 + sg[a][2] * xi[2];
+            for (i = 0; i < 3; i++) {
+                r[i] += 0.125 * f0 * f1 * f2 * xe[a][i];
+                J[3 * i] += 0.125 * sg[a][0] * f1 * f2 * xe[a][i];
+                J[3 * i + 1] += 0.125 * sg[a][1] * f0 * f2 * xe[a][i];
+                J[3 * i + 2] += 0.125 * sg[a][2] * f0 * f1 * xe[a][i];
+            }
+        }
+        det = jamfe_inv3(J, Ji);
+        if (det == 0) return 0;
+        for (i = 0; i < 3; i++) {
+            d[i] = 0;
+            for (j = 0; j < 3; j++) d[i] += Ji[3 * i + j] * r[j];
+            xi[i] -= d[i];
+            dn += fabs(d[i]);
+            if (fabs(xi[i]) > 2) return 0;
+        }
+        if (dn < 1e-12) break;
+    }
+    if (it == 20) return 0;
+    return fabs(xi[0]) <= 1 + 1e-9 && fabs(xi[1]) <= 1 + 1e-9 && fabs(xi[2]) <= 1 + 1e-9;
+}
+
+static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, int *body)
+{
+    jamfe__cwork *c = m->work ? (jamfe__cwork *)((jamfe__work *)m->work)->contact : NULL;
+    int nb = m->mesh.n_bodies, k, img, b, e, a, i, f;
+    double *bb, worst = 0;
+    *node = *body = -1;
+    if (!c || m->n_slaves == 0 || nb <= 0) return 0;
+    bb = (double *)jamfe__calloc(6 * (size_t)nb, sizeof(double));
+    if (!bb) return 0;
+    jamfe__contact_grid(m, s, c);
+    for (b = 0; b < nb; b++) {
+        bb[6 * b] = bb[6 * b + 1] = bb[6 * b + 2] = HUGE_VAL;
+        bb[6 * b + 3] = bb[6 * b + 4] = bb[6 * b + 5] = -HUGE_VAL;
+    }
+    for (e = 0; e < m->mesh.n_hex; e++)
+        for (a = 0; a < 8; a++) {
+            const double *x = c->x + 3 * (size_t)m->mesh.hex[8 * e + a];
+            double *q = bb + 6 * m->mesh.body[e];
+            for (i = 0; i < 3; i++) {
+                if (x[i] < q[i]) q[i] = x[i];
+                if (x[i] > q[3 + i]) q[3 + i] = x[i];
+            }
+        }
+    for (k = 0; k < m->n_slaves; k++) {
+        const double *x0 = c->x + 3 * (size_t)m->slave[k];
+        for (img = 0; img < (m->copt.cell == JAMFE_CELL_MASTER ? 1 : 27); img++) {
+            int im = m->copt.cell == JAMFE_CELL_MASTER ? 13 : img;
+            double L[3], Lc[3], p[3];
+            jamfe__image_shift(m, im, L);
+            for (i = 0; i < 3; i++) Lc[i] = c->F[3 * i] * L[0] + c->F[3 * i + 1] * L[1] + c->F[3 * i + 2] * L[2];
+            for (i = 0; i < 3; i++) p[i] = x0[i] - Lc[i]; /* p in the frame of the master cell's bodies */
+            for (b = 0; b < nb; b++) {
+                const double *q = bb + 6 * b;
+                if (b == c->sbody[k] && im == 13) continue;
+                if (p[0] < q[0] || p[0] > q[3] || p[1] < q[1] || p[1] > q[4] || p[2] < q[2] || p[2] > q[5]) continue;
+                for (e = 0; e < m->mesh.n_hex; e++) {
+                    double xe[8][3], d = HUGE_VAL;
+                    if (m->mesh.body[e] != b) continue;
+                    for (a = 0; a < 8; a++)
+                        for (i = 0; i < 3; i++) xe[a][i] = c->x[3 * (size_t)m->mesh.hex[8 * e + a] + i];
+                    if (!jamfe__in_hex((const double(*)[3])xe, p)) continue;
+                    for (f = 0; f < m->n_facets; f++) { /* depth: the nearest facet of body b */
+                        jamfe__cx xf[4][3], pc[3], xi[2] = {0, 0};
+                        double dd = 0, xc[3];
+                        if (m->facet_body[f] != b) continue;
+                        for (a = 0; a < 4; a++)
+                            for (i = 0; i < 3; i++) xf[a][i] = c->x[3 * (size_t)m->facet[4 * f + a] + i];
+                        for (i = 0; i < 3; i++) pc[i] = p[i];
+                        jamfe__project((const jamfe__cx(*)[3])xf, pc, xi);
+                        for (i = 0; i < 2; i++) {
+                            double v = creal(xi[i]);
+                            xi[i] = v != v ? 0 : v > 1 ? 1 : v < -1 ? -1 : v;
+                        }
+                        for (i = 0; i < 3; i++) {
+                            xc[i] = 0;
+                            for (a = 0; a < 4; a++)
+                                xc[i] += 0.25 * (1 + jamfe__quad_corner[a][0] * creal(xi[0])) *
+                                         (1 + jamfe__quad_corner[a][1] * creal(xi[1])) * creal(xf[a][i]);
+                            dd += (p[i] - xc[i]) * (p[i] - xc[i]);
+                        }
+                        if (dd < d * d) d = sqrt(dd);
+                    }
+                    if (d < HUGE_VAL && d > worst) {
+                        worst = d;
+                        *node = m->slave[k];
+                        *body = b;
+                    }
+                    break;
+                }
+            }
+        }
+    }
+    JAMFE_FREE(bb);
+    return worst;
+}
+
+JAMFE_API double jamfe_overlap(jamfe_model *m, const jamfe_state *s, int *node, int *body)
+{
+    int nd, bd;
+    double d = jamfe__overlap(m, s, &nd, &bd);
+    if (node) *node = nd;
+    if (body) *body = bd;
+    return d;
 }
 
 JAMFE_API void jamfe_contact_count(const jamfe_model *m, const jamfe_state *s, int *stick, int *slip)

@@ -284,6 +284,15 @@ void test_cli(void)
         th_check(rc == 0 && strstr(out, " yy,-0.01,"), "cli staggered R = t/2 exact stick, yy to -0.01 (mesh 2): reaches it",
                  "exit %d", rc);
     }
+    {   /* circles in compression (mesh 4): the contact zones flatten
+           between curved nodes, the Nagata edge there stopped at one end
+           and the projection failed (the run stopped at -0.0067); with the
+           limiter and the slaves held at its kinks both normal modes reach
+           -0.01 (docs/theory.md 6.7) */
+        rc = run("--geometry square --R 1 --mode xx yy --strain -0.01 --quiet", out, sizeof out);
+        th_check(rc == 0 && strstr(out, "xx,-0.01,") && strstr(out, "yy,-0.01,"),
+                 "cli square R = t, xx and yy to -0.01 (mesh 4): both reach it", "exit %d", rc);
+    }
     {   /* --line-search on reaches the solver (its halvings are in the
            --log, and in the metadata), and the log has every iteration */
         char lg[512], a1[1024];

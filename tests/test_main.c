@@ -14,6 +14,7 @@ void test_cli(void);
 void test_geometry(void);
 void test_contact(void);
 void test_smooth(void);
+void test_kinks(void);
 void test_hertz(void);
 void test_tutorials(void);
 void test_inp(void);
@@ -41,6 +42,7 @@ static const struct {
     {"linesearch", test_linesearch},
     {"contact", test_contact},
     {"smooth", test_smooth},
+    {"kinks", test_kinks},
     {"hertz", test_hertz},
     {"inp", test_inp},
     {"inp_images", test_inp_images},
