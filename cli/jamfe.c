@@ -848,6 +848,14 @@ int main(int argc, char **argv)
             fprintf(stderr, "jamfe: %s\n", m.msg);
             rc = r == JAMFE_ERR_IO ? 1 : EXIT_NO_CONVERGENCE;
         }
+        if (!o.quiet && m.n_slaves > 0 && r != JAMFE_ERR_IO) { /* the last point reached: docs/theory.md 6.8 */
+            int nd, bd;
+            double d = jamfe_overlap(&m, &w, &nd, &bd);
+            fprintf(stderr, "jamfe: mode %s, last point: largest overlap %.3g h_contact", jamfe_mode_name(o.modes[i]),
+                    d / m.h_contact);
+            if (nd >= 0) fprintf(stderr, " (node %d inside body %d)", nd, bd);
+            fprintf(stderr, "; the penalty's overclosure at p: %.3g h_contact\n", o.p / (m.eps_n * m.h_contact));
+        }
         if (o.out) { /* the last point reached (converged, also after a stop) */
             snprintf(path, sizeof path, "%s/%s.vtu", o.out, jamfe_mode_name(o.modes[i]));
             if (jamfe_write_vtu(&m, &w, path, 1) != JAMFE_OK) {

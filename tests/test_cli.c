@@ -289,9 +289,16 @@ void test_cli(void)
            and the projection failed (the run stopped at -0.0067); with the
            limiter and the slaves held at its kinks both normal modes reach
            -0.01 (docs/theory.md 6.7) */
-        rc = run("--geometry square --R 1 --mode xx yy --strain -0.01 --quiet", out, sizeof out);
+        const char *ov;
+        double d = -1;
+        rc = run("--geometry square --R 1 --mode xx yy --strain -0.01", out, sizeof out);
+        ov = strstr(out, "mode yy, last point: largest overlap ");
+        if (ov) sscanf(ov + strlen("mode yy, last point: largest overlap "), "%lf", &d);
         th_check(rc == 0 && strstr(out, "xx,-0.01,") && strstr(out, "yy,-0.01,"),
                  "cli square R = t, xx and yy to -0.01 (mesh 4): both reach it", "exit %d", rc);
+        /* the peak Hertz pressure, 4e7 Pa, over eps_N = 9e13 Pa/m: 0.002 h */
+        th_check(d > 0 && d < 0.005, "cli: the largest overlap at the last point is reported, the penalty's overclosure",
+                 "%.3g h_contact", d);
     }
     {   /* --line-search on reaches the solver (its halvings are in the
            --log, and in the metadata), and the log has every iteration */
