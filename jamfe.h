@@ -6161,21 +6161,35 @@ static int jamfe__in_hex(const double xe[8][3], const double p[3])
 static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, int *body)
 {
     jamfe__cwork *c = m->work ? (jamfe__cwork *)((jamfe__work *)m->work)->contact : NULL;
-    int nb = m->mesh.n_bodies, k, img, b, e, a, i, f;
-    double *bb, worst = 0;
+    int nb = m->mesh.n_bodies, ne = m->mesh.n_hex, nf = m->n_facets, k, img, b, e, a, i, f;
+    double *bb, *eb, *fb, worst = 0;
     *node = *body = -1;
     if (!c || m->n_slaves == 0 || nb <= 0) return 0;
-    bb = (double *)jamfe__calloc(6 * (size_t)nb, sizeof(double));
+    /* boxes: bodies, elements, facets */
+    bb = (double *)jamfe__calloc(6 * ((size_t)nb + (size_t)ne + (size_t)nf), sizeof(double));
     if (!bb) return 0;
+    eb = bb + 6 * (size_t)nb;
+    fb = eb + 6 * (size_t)ne;
     jamfe__contact_grid(m, s, c);
-    for (b = 0; b < nb; b++) {
+    for (b = 0; b < nb + ne + nf; b++) {
         bb[6 * b] = bb[6 * b + 1] = bb[6 * b + 2] = HUGE_VAL;
         bb[6 * b + 3] = bb[6 * b + 4] = bb[6 * b + 5] = -HUGE_VAL;
     }
-    for (e = 0; e < m->mesh.n_hex; e++)
+    for (e = 0; e < ne; e++)
         for (a = 0; a < 8; a++) {
             const double *x = c->x + 3 * (size_t)m->mesh.hex[8 * e + a];
-            double *q = bb + 6 * m->mesh.body[e];
+            double *q = bb + 6 * m->mesh.body[e], *qe = eb + 6 * (size_t)e;
+            for (i = 0; i < 3; i++) {
+                if (x[i] < q[i]) q[i] = x[i];
+                if (x[i] > q[3 + i]) q[3 + i] = x[i];
+                if (x[i] < qe[i]) qe[i] = x[i];
+                if (x[i] > qe[3 + i]) qe[3 + i] = x[i];
+            }
+        }
+    for (f = 0; f < nf; f++)
+        for (a = 0; a < 4; a++) {
+            const double *x = c->x + 3 * (size_t)m->facet[4 * f + a];
+            double *q = fb + 6 * (size_t)f;
             for (i = 0; i < 3; i++) {
                 if (x[i] < q[i]) q[i] = x[i];
                 if (x[i] > q[3 + i]) q[3 + i] = x[i];
@@ -6193,16 +6207,24 @@ static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, in
                 const double *q = bb + 6 * b;
                 if (b == c->sbody[k] && im == 13) continue;
                 if (p[0] < q[0] || p[0] > q[3] || p[1] < q[1] || p[1] > q[4] || p[2] < q[2] || p[2] > q[5]) continue;
-                for (e = 0; e < m->mesh.n_hex; e++) {
+                for (e = 0; e < ne; e++) {
                     double xe[8][3], d = HUGE_VAL;
+                    const double *qe = eb + 6 * (size_t)e;
                     if (m->mesh.body[e] != b) continue;
+                    if (p[0] < qe[0] || p[0] > qe[3] || p[1] < qe[1] || p[1] > qe[4] || p[2] < qe[2] || p[2] > qe[5]) continue;
                     for (a = 0; a < 8; a++)
                         for (i = 0; i < 3; i++) xe[a][i] = c->x[3 * (size_t)m->mesh.hex[8 * e + a] + i];
                     if (!jamfe__in_hex((const double(*)[3])xe, p)) continue;
-                    for (f = 0; f < m->n_facets; f++) { /* depth: the nearest facet of body b */
+                    for (f = 0; f < nf; f++) { /* depth: the nearest facet of body b */
                         jamfe__cx xf[4][3], pc[3], xi[2] = {0, 0};
-                        double dd = 0, xc[3];
+                        double dd = 0, xc[3], lb = 0;
+                        const double *q = fb + 6 * (size_t)f;
                         if (m->facet_body[f] != b) continue;
+                        for (i = 0; i < 3; i++) { /* its box is no nearer than d: skip it */
+                            double o = p[i] < q[i] ? q[i] - p[i] : p[i] > q[3 + i] ? p[i] - q[3 + i] : 0;
+                            lb += o * o;
+                        }
+                        if (lb >= d * d) continue;
                         for (a = 0; a < 4; a++)
                             for (i = 0; i < 3; i++) xf[a][i] = c->x[3 * (size_t)m->facet[4 * f + a] + i];
                         for (i = 0; i < 3; i++) pc[i] = p[i];
