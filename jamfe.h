@@ -641,7 +641,8 @@ JAMFE_API jamfe_result jamfe_state_read(jamfe_model *m, jamfe_state *s, const ch
 /* VTK XML unstructured grid (.vtu, ASCII; ParaView, meshio) of the state s
    (NULL: the reference configuration): points at x = X + u, hexahedra;
    point data "displacement" (and, with contact, "contact_status" 0 open,
-   1 stick, 2 slip, and "contact_pressure"); cell data "body", "pressure" (-p of the
+   1 stick, 2 slip, "contact_pressure" and "overlap", the depth of a slave
+   node inside another body: jamfe_overlap); cell data "body", "pressure" (-p of the
    element, compression positive) and "P" (element mean nominal stress).
    images = 1 writes the 27 cells of the super-cell (x + F L for the 26
    lattice shifts L; cell data "image", 13 = the master cell). Written to
@@ -2706,7 +2707,7 @@ static void jamfe__contact_commit(jamfe_model *m, jamfe_state *s);
 static void jamfe__contact_switching(const jamfe_model *m, char *why, size_t wl);
 static void jamfe__contact_reset_hints(jamfe_model *m);
 static int jamfe__contact_augment(jamfe_model *m, jamfe_state *s, double *slip_prev);
-static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, int *body);
+static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, int *body, double *depth);
 
 /* Assemble fint, fH, the residual w->R (free unknowns) and, if want_K, the
    tangent into w->ls: elements, then contact. With dH != NULL, adds the
@@ -3372,7 +3373,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
                or it lies beyond any facet that faces it) lets Newton converge
                to interpenetrated states (docs/theory.md 6.8) */
             int nd, bd;
-            double d = jamfe__overlap(m, s, &nd, &bd);
+            double d = jamfe__overlap(m, s, &nd, &bd, NULL);
             if (d > JAMFE_OVERLAP_MAX * m->h_contact) {
                 snprintf(why, sizeof why, "interpenetration: node %d lies %.3g h_contact inside body %d", nd,
                          d / m->h_contact, bd);
@@ -4175,9 +4176,11 @@ JAMFE_API jamfe_result jamfe_write_vtu(jamfe_model *m, const jamfe_state *s, con
     fprintf(f, "</DataArray>\n");
     if (s && m->n_slaves > 0 && s->n_slaves == m->n_slaves) {
         /* contact status (0 open, 1 stick, 2 slip) and pressure of slave nodes */
-        int *st = (int *)jamfe__calloc((size_t)nn, sizeof(int));
+        int *st = (int *)jamfe__calloc((size_t)nn, sizeof(int)), nd, bd;
         double *pc = (double *)jamfe__calloc((size_t)nn, sizeof(double));
-        if (st && pc) {
+        double *ov = (double *)jamfe__calloc((size_t)nn, sizeof(double));
+        if (st && pc && ov) {
+            jamfe__overlap(m, s, &nd, &bd, ov);
             for (i = 0; i < m->n_slaves; i++) { /* a node with a slave per face: the largest */
                 if (s->c_stat[i] > st[m->slave[i]]) st[m->slave[i]] = s->c_stat[i];
                 if (s->c_tN[i] > pc[m->slave[i]]) pc[m->slave[i]] = s->c_tN[i];
@@ -4188,10 +4191,14 @@ JAMFE_API jamfe_result jamfe_write_vtu(jamfe_model *m, const jamfe_state *s, con
             fprintf(f, "</DataArray>\n<DataArray type=\"Float64\" Name=\"contact_pressure\" format=\"ascii\">\n");
             for (im = 0; im < ni; im++)
                 for (n = 0; n < nn; n++) fprintf(f, "%.12g\n", pc[n]);
+            fprintf(f, "</DataArray>\n<DataArray type=\"Float64\" Name=\"overlap\" format=\"ascii\">\n");
+            for (im = 0; im < ni; im++)
+                for (n = 0; n < nn; n++) fprintf(f, "%.12g\n", ov[n]);
             fprintf(f, "</DataArray>\n");
         }
         JAMFE_FREE(st);
         JAMFE_FREE(pc);
+        JAMFE_FREE(ov);
     }
     fprintf(f, "</PointData>\n<CellData Scalars=\"body\">\n<DataArray type=\"Int32\" Name=\"body\" format=\"ascii\">\n");
     for (im = 0; im < ni; im++)
@@ -6123,7 +6130,9 @@ static void jamfe__contact_reset_hints(jamfe_model *m)
    slave on a face of b, as on a periodic seam, has depth 0).
    Its depth is the distance to the nearest of b's contact facets (bilinear,
    the projection clamped to the facet). Bounding boxes of the bodies and of
-   the elements make it cheap; it runs once per converged increment. */
+   the elements make it cheap; it runs once per converged increment.
+   depth (may be NULL; [n_nodes], zeroed by the caller) receives the
+   largest depth at each slave node (VTK "overlap"). */
 static int jamfe__in_hex(const double xe[8][3], const double p[3])
 {
     static const double sg[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
@@ -6158,7 +6167,7 @@ static int jamfe__in_hex(const double xe[8][3], const double p[3])
     return fabs(xi[0]) <= 1 + 1e-9 && fabs(xi[1]) <= 1 + 1e-9 && fabs(xi[2]) <= 1 + 1e-9;
 }
 
-static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, int *body)
+static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, int *body, double *depth)
 {
     jamfe__cwork *c = m->work ? (jamfe__cwork *)((jamfe__work *)m->work)->contact : NULL;
     int nb = m->mesh.n_bodies, ne = m->mesh.n_hex, nf = m->n_facets, k, img, b, e, a, i, f;
@@ -6242,6 +6251,7 @@ static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, in
                         }
                         if (dd < d * d) d = sqrt(dd);
                     }
+                    if (d < HUGE_VAL && depth && d > depth[m->slave[k]]) depth[m->slave[k]] = d;
                     if (d < HUGE_VAL && d > worst) {
                         worst = d;
                         *node = m->slave[k];
@@ -6259,7 +6269,7 @@ static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, in
 JAMFE_API double jamfe_overlap(jamfe_model *m, const jamfe_state *s, int *node, int *body)
 {
     int nd, bd;
-    double d = jamfe__overlap(m, s, &nd, &bd);
+    double d = jamfe__overlap(m, s, &nd, &bd, NULL);
     if (node) *node = nd;
     if (body) *body = bd;
     return d;

@@ -30,7 +30,7 @@ void test_kinks(void)
     jamfe_model m;
     jamfe_state C, W;
     jamfe__cwork *c;
-    int anchor, f, n_lim = 0, f_lim = -1, r, nd, bd;
+    int anchor = -1, f, n_lim = 0, f_lim = -1, r, nd, bd;
     double d;
     o.geometry = JAMFE_RVE_SQUARE;
     o.t = T;
@@ -113,6 +113,32 @@ void test_kinks(void)
         th_check(d <= 2 * tmax / m.eps_n, "kinks: xx -0.006: the largest overlap is the penalty overclosure (every slave held)",
                  "%.3g h at node %d in body %d; 2 max t_N / eps_N = %.3g h", d / m.h_contact, nd, bd,
                  2 * tmax / m.eps_n / m.h_contact);
+    }
+    {   /* the VTK file carries it per node ("overlap"): its largest value is
+           jamfe_overlap's */
+        char path[512];
+        static char buf[1 << 22];
+        FILE *f;
+        size_t n;
+        double vmax = -1;
+        char *q, *end;
+        th_path(path, sizeof path, "test_kinks.vtu");
+        jamfe_write_vtu(&m, &W, path, 0);
+        f = fopen(path, "r");
+        n = f ? fread(buf, 1, sizeof buf - 1, f) : 0;
+        if (f) fclose(f);
+        buf[n] = 0;
+        q = strstr(buf, "Name=\"overlap\"");
+        end = q ? strstr(q, "</DataArray>") : NULL;
+        if (q && end)
+            for (q = strchr(q, '>') + 1; q < end;) {
+                double v = strtod(q, &q);
+                if (v > vmax) vmax = v;
+                while (*q == ' ' || *q == '\n') q++;
+            }
+        th_check(q && fabs(vmax - d) <= 1e-9 * d, "kinks: VTK point data \"overlap\": its largest value is jamfe_overlap's",
+                 "%.12g vs %.12g m", vmax, d);
+        remove(path);
     }
     /* the measure sees a body pushed into its neighbour: every node of the
        body with the first slave moved by 0.2 h towards the neighbour that
