@@ -4565,30 +4565,51 @@ static jamfe__cx jamfe__facet_z(const jamfe__cx (*P)[3], const unsigned char q[4
     return csqrt(jamfe__cdot(z, z));
 }
 
-/* The limiter on Nagata's tangential term -(m.d)/(|e|^2 + eta^2) e of edge
-   (d, q = jamfe__edge_geom's products): that term has the length r |d| with
-   r = |m.d| |e| / ((|e|^2 + eta^2) |d|). Where the chord is tilted against
-   end normals that are nearly parallel (a contact zone flattened between
-   two curved nodes) r reaches 1: the edge curve then stops (speed d + c = 0)
-   at one end and the projection on the patch fails (docs/theory.md 6.7,
-   "Limiter"). Above r1 the term is scaled by sigma = S(r)/r,
-   S = r1 + w tanh((r - r1)/w), w = rmax - r1: smooth (C2), S < rmax. Returns
-   sigma and, for the chain rule, rho = r/(m.d) and dsig = dsigma/dr (both 0
-   where sigma = 1, below r1, which is every edge of a circle's patches). */
-static jamfe__cx jamfe__edge_sigma(const jamfe__cx d[3], const jamfe__cx q[4], jamfe__cx *rho, jamfe__cx *dsig)
+/* Nagata's curvature vector of an edge (m, e and q of jamfe__edge_geom): c = -(e.d)/|m|^2 m - (m.d)/(|e|^2 + eta^2) e. */
+static void jamfe__edge_c(const jamfe__cx mv[3], const jamfe__cx e[3], const jamfe__cx q[4], jamfe__cx c[3])
+{
+    int k;
+    for (k = 0; k < 3; k++) c[k] = -q[2] / q[0] * mv[k] - q[3] / (q[1] + JAMFE__ETA2) * e[k];
+}
+
+/* The limiter of an edge's curvature vector c: r = |c.d| / |d|^2 is its
+   part along the chord, which only moves the parameter along the edge (0 by
+   symmetry on every edge of a circle's patches). Where a contact zone has
+   flattened between two curved nodes the chord lies in one end's tangent
+   plane while the other end's normal keeps its tilt; no parabola is
+   tangent at both ends, c tends to -d and the curve stops at that end
+   (r -> 1, speed |d + c| -> 0): the projection on the patch fails
+   (docs/theory.md 6.7, "Limiter"). Above r1 the whole c is scaled by
+   sigma = S(r)/r, S = r1 + w tanh((r - r1)/w), w = rmax - r1: smooth (C2),
+   S < rmax, and c keeps its direction (no bulge off the chord appears).
+   Returns sigma; dsig = dsigma/dr (0 where sigma = 1) and sg = the sign of
+   c.d, for the chain rule. */
+static jamfe__cx jamfe__edge_sigma(const jamfe__cx d[3], const jamfe__cx c[3], jamfe__cx *dsig, double *sg)
 {
     const double w = JAMFE__NAGATA_RMAX - JAMFE__NAGATA_R1;
-    jamfe__cx den = q[1] + JAMFE__ETA2, r, th, S;
-    *rho = (creal(q[3]) < 0 ? -1.0 : 1.0) * csqrt(q[1]) / (den * csqrt(jamfe__cdot(d, d)));
-    r = *rho * q[3];
-    if (!(creal(r) > JAMFE__NAGATA_R1)) {
-        *rho = *dsig = 0;
-        return 1;
-    }
+    jamfe__cx cd = jamfe__cdot(c, d), r, th, S;
+    *sg = creal(cd) < 0 ? -1.0 : 1.0;
+    r = *sg * cd / jamfe__cdot(d, d);
+    *dsig = 0;
+    if (!(creal(r) > JAMFE__NAGATA_R1)) return 1;
     th = ctanh((r - JAMFE__NAGATA_R1) / w);
     S = JAMFE__NAGATA_R1 + w * th;
     *dsig = ((1 - th * th) * r - S) / (r * r);
     return S / r;
+}
+
+/* The derivatives of w.c (Nagata's c, fixed w) in d, m and e: g[0], g[1],
+   g[2] (jamfe__surf_force: the chain rule to the points and normals). */
+static void jamfe__edge_grad(const jamfe__cx d[3], const jamfe__cx mv[3], const jamfe__cx e[3], const jamfe__cx q[4],
+                             const jamfe__cx w[3], jamfe__cx g[3][3])
+{
+    jamfe__cx mm = q[0], ed = q[2], md = q[3], den = q[1] + JAMFE__ETA2, wm = jamfe__cdot(w, mv), we = jamfe__cdot(w, e);
+    int k;
+    for (k = 0; k < 3; k++) {
+        g[0][k] = -wm / mm * e[k] - we / den * mv[k];
+        g[1][k] = -ed * (w[k] / mm - 2 * wm * mv[k] / (mm * mm)) - d[k] * we / den;
+        g[2][k] = -d[k] * wm / mm - md * (w[k] / den - 2 * we * e[k] / (den * den));
+    }
 }
 
 static void jamfe__surf_make(const struct jamfe__cwork *cw, int f, const jamfe__cx (*P)[3], jamfe__surf *S)
@@ -4610,11 +4631,13 @@ static void jamfe__surf_make(const struct jamfe__cwork *cw, int f, const jamfe__
         for (k = 0; k < 3; k++) S->n[a][k] = sm[k] / S->sl[a];
     }
     for (j = 0; j < 4; j++) { /* curvature vector of each edge */
-        jamfe__cx d[3], mv[3], e[3], q[4], rho, dsig, sig;
+        jamfe__cx d[3], mv[3], e[3], q[4], dsig, sig;
+        double sg;
         jamfe__edge_geom(S, j, d, mv, e, q);
-        sig = jamfe__edge_sigma(d, q, &rho, &dsig);
+        jamfe__edge_c(mv, e, q, S->c[j]);
+        sig = jamfe__edge_sigma(d, S->c[j], &dsig, &sg);
         if (dsig != 0) S->limited |= 1 << j;
-        for (k = 0; k < 3; k++) S->c[j][k] = -q[2] / q[0] * mv[k] - sig * q[3] / (q[1] + JAMFE__ETA2) * e[k];
+        for (k = 0; k < 3; k++) S->c[j][k] *= sig;
     }
 }
 
@@ -4637,30 +4660,36 @@ static void jamfe__surf_force(const struct jamfe__cwork *cw, int f, const jamfe_
     beta[3] = w * (1 - w) * (1 - u);
     memset(Gn, 0, sizeof Gn); /* d(v . x)/d n_a */
     for (j = 0; j < 4; j++) {
-        /* q = v.c = -(e.d)(v.m)/|m|^2 - sigma T, T = (m.d)(v.e)/den,
-           den = |e|^2 + eta^2; where the limiter acts, sigma's own
-           derivatives through r = rho (m.d) (jamfe__edge_sigma) too */
+        /* w.c = -(e.d)(w.m)/|m|^2 - (m.d)(w.e)/den, den = |e|^2 + eta^2,
+           and its derivatives in d, m, e for w = v (jamfe__edge_grad); the
+           limited c = sigma(r) c adds v.c sigma' dr, r = |c.d|/|d|^2 (its
+           derivatives: the same with w = d, plus c through d itself) */
         const int a0 = jamfe__edge[j][0], b0 = jamfe__edge[j][1];
-        jamfe__cx d[3], mv[3], e[3], q4[4], mm, ed, md, vm, ve, den, sb, sig, rho, dsig, Ts, r;
+        jamfe__cx d[3], mv[3], e[3], q4[4], sb, cf[3], sig, dsig, gv[3][3], gw[3][3], vc = 0, dd = 0;
+        double sg;
         jamfe__edge_geom(S, j, d, mv, e, q4);
-        mm = q4[0];
-        ed = q4[2];
-        md = q4[3];
-        vm = jamfe__cdot(v, mv);
-        ve = jamfe__cdot(v, e);
-        den = q4[1] + JAMFE__ETA2;
+        jamfe__edge_c(mv, e, q4, cf);
+        sig = jamfe__edge_sigma(d, cf, &dsig, &sg);
         sb = -s * beta[j];
-        sig = jamfe__edge_sigma(d, q4, &rho, &dsig);
-        Ts = dsig * md * ve / den; /* T dsigma/dr */
-        r = rho * md;
+        jamfe__edge_grad(d, mv, e, q4, v, gv);
+        if (dsig != 0) {
+            jamfe__cx r;
+            jamfe__edge_grad(d, mv, e, q4, d, gw);
+            dd = jamfe__cdot(d, d);
+            vc = jamfe__cdot(v, cf);
+            r = sg * jamfe__cdot(cf, d) / dd;
+            for (k = 0; k < 3; k++) { /* gw: dr/d(d, m, e) */
+                gw[0][k] = sg * (gw[0][k] + cf[k]) / dd - 2 * r * d[k] / dd;
+                gw[1][k] = sg * gw[1][k] / dd;
+                gw[2][k] = sg * gw[2][k] / dd;
+            }
+        }
         for (k = 0; k < 3; k++) {
-            jamfe__cx qd = -vm / mm * e[k] - sig * ve / den * mv[k];
-            jamfe__cx qm = -ed * (v[k] / mm - 2 * vm * mv[k] / (mm * mm)) - sig * d[k] * ve / den;
-            jamfe__cx qe = -d[k] * vm / mm - sig * md * (v[k] / den - 2 * ve * e[k] / (den * den));
-            if (dsig != 0) { /* dr/dd = rho m - r d/|d|^2, dr/dm = rho d, dr/de = r e (1/|e|^2 - 2/den) */
-                qd -= Ts * (rho * mv[k] - r * d[k] / jamfe__cdot(d, d));
-                qm -= Ts * rho * d[k];
-                qe -= Ts * r * e[k] * (1 / q4[1] - 2 / den);
+            jamfe__cx qd = sig * gv[0][k], qm = sig * gv[1][k], qe = sig * gv[2][k];
+            if (dsig != 0) {
+                qd += vc * dsig * gw[0][k];
+                qm += vc * dsig * gw[1][k];
+                qe += vc * dsig * gw[2][k];
             }
             g[3 * b0 + k] += sb * qd;
             g[3 * a0 + k] -= sb * qd;
