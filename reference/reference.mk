@@ -11,7 +11,7 @@
 # reference` runs N cases at once; each case runs its jamfe runs one after
 # the other, single-threaded. The runs are cached in build/reference/<case>/
 # (delete a case's directory to recompute it). Without REF_SETS and
-# REF_GEOMS: all 158 cases (about 2.5 hours of CPU). REF_SETS:
+# REF_GEOMS: all 158 cases (about 2.6 hours of CPU). REF_SETS:
 # paper, alt (default both when REF_GEOMS is given); REF_GEOMS: layers
 # (default when REF_SETS is given), square-R0, square-R0.5, square-R1,
 # staggered-R0, staggered-R0.5, staggered-R1, or all.
