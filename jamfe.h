@@ -6196,6 +6196,50 @@ static int jamfe__in_hex(const double xe[8][3], const double p[3])
     return fabs(xi[0]) <= 1 + 1e-9 && fabs(xi[1]) <= 1 + 1e-9 && fabs(xi[2]) <= 1 + 1e-9;
 }
 
+/* Axis-aligned boxes q[6] = (lo, hi): grow by the point x; the squared
+   distance from p (0 inside, faces included). */
+static void jamfe__box_grow(double q[6], const double x[3])
+{
+    int i;
+    for (i = 0; i < 3; i++) {
+        if (x[i] < q[i]) q[i] = x[i];
+        if (x[i] > q[3 + i]) q[3 + i] = x[i];
+    }
+}
+
+static double jamfe__box_dist2(const double q[6], const double p[3])
+{
+    double d2 = 0;
+    int i;
+    for (i = 0; i < 3; i++) {
+        double o = p[i] < q[i] ? q[i] - p[i] : p[i] > q[3 + i] ? p[i] - q[3 + i] : 0;
+        d2 += o * o;
+    }
+    return d2;
+}
+
+/* Distance from p to the bilinear facet f at the current positions (the
+   projection clamped to the facet). */
+static double jamfe__facet_dist(const jamfe_model *m, const jamfe__cwork *c, int f, const double p[3])
+{
+    jamfe__surf S;
+    jamfe__cx pc[3], xi[2] = {0, 0}, xc[3];
+    double dd = 0;
+    int a, i;
+    S.smooth = 0;
+    for (a = 0; a < 4; a++)
+        for (i = 0; i < 3; i++) S.x[a][i] = c->x[3 * (size_t)m->facet[4 * f + a] + i];
+    for (i = 0; i < 3; i++) pc[i] = p[i];
+    jamfe__project((const jamfe__cx(*)[3])S.x, pc, xi);
+    for (i = 0; i < 2; i++) {
+        double v = creal(xi[i]);
+        xi[i] = v != v ? 0 : v > 1 ? 1 : v < -1 ? -1 : v;
+    }
+    jamfe__surf_eval(&S, xi, xc, NULL, NULL, NULL, NULL, NULL);
+    for (i = 0; i < 3; i++) dd += (p[i] - creal(xc[i])) * (p[i] - creal(xc[i]));
+    return sqrt(dd);
+}
+
 static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, int *body, double *depth)
 {
     jamfe__cwork *c = m->work ? (jamfe__cwork *)((jamfe__work *)m->work)->contact : NULL;
@@ -6216,23 +6260,11 @@ static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, in
     for (e = 0; e < ne; e++)
         for (a = 0; a < 8; a++) {
             const double *x = c->x + 3 * (size_t)m->mesh.hex[8 * e + a];
-            double *q = bb + 6 * m->mesh.body[e], *qe = eb + 6 * (size_t)e;
-            for (i = 0; i < 3; i++) {
-                if (x[i] < q[i]) q[i] = x[i];
-                if (x[i] > q[3 + i]) q[3 + i] = x[i];
-                if (x[i] < qe[i]) qe[i] = x[i];
-                if (x[i] > qe[3 + i]) qe[3 + i] = x[i];
-            }
+            jamfe__box_grow(bb + 6 * m->mesh.body[e], x);
+            jamfe__box_grow(eb + 6 * (size_t)e, x);
         }
     for (f = 0; f < nf; f++)
-        for (a = 0; a < 4; a++) {
-            const double *x = c->x + 3 * (size_t)m->facet[4 * f + a];
-            double *q = fb + 6 * (size_t)f;
-            for (i = 0; i < 3; i++) {
-                if (x[i] < q[i]) q[i] = x[i];
-                if (x[i] > q[3 + i]) q[3 + i] = x[i];
-            }
-        }
+        for (a = 0; a < 4; a++) jamfe__box_grow(fb + 6 * (size_t)f, c->x + 3 * (size_t)m->facet[4 * f + a]);
     for (k = 0; k < m->n_slaves; k++) {
         const double *x0 = c->x + 3 * (size_t)m->slave[k];
         for (img = 0; img < (m->copt.cell == JAMFE_CELL_MASTER ? 1 : 27); img++) {
@@ -6242,44 +6274,19 @@ static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, in
             for (i = 0; i < 3; i++) Lc[i] = c->F[3 * i] * L[0] + c->F[3 * i + 1] * L[1] + c->F[3 * i + 2] * L[2];
             for (i = 0; i < 3; i++) p[i] = x0[i] - Lc[i]; /* p in the frame of the master cell's bodies */
             for (b = 0; b < nb; b++) {
-                const double *q = bb + 6 * b;
                 if (b == c->sbody[k] && im == 13) continue;
-                if (p[0] < q[0] || p[0] > q[3] || p[1] < q[1] || p[1] > q[4] || p[2] < q[2] || p[2] > q[5]) continue;
+                if (jamfe__box_dist2(bb + 6 * b, p) > 0) continue;
                 for (e = 0; e < ne; e++) {
                     double xe[8][3], d = HUGE_VAL;
-                    const double *qe = eb + 6 * (size_t)e;
-                    if (m->mesh.body[e] != b) continue;
-                    if (p[0] < qe[0] || p[0] > qe[3] || p[1] < qe[1] || p[1] > qe[4] || p[2] < qe[2] || p[2] > qe[5]) continue;
+                    if (m->mesh.body[e] != b || jamfe__box_dist2(eb + 6 * (size_t)e, p) > 0) continue;
                     for (a = 0; a < 8; a++)
                         for (i = 0; i < 3; i++) xe[a][i] = c->x[3 * (size_t)m->mesh.hex[8 * e + a] + i];
                     if (!jamfe__in_hex((const double(*)[3])xe, p)) continue;
-                    for (f = 0; f < nf; f++) { /* depth: the nearest facet of body b */
-                        jamfe__cx xf[4][3], pc[3], xi[2] = {0, 0};
-                        double dd = 0, xc[3], lb = 0;
-                        const double *q = fb + 6 * (size_t)f;
-                        if (m->facet_body[f] != b) continue;
-                        for (i = 0; i < 3; i++) { /* its box is no nearer than d: skip it */
-                            double o = p[i] < q[i] ? q[i] - p[i] : p[i] > q[3 + i] ? p[i] - q[3 + i] : 0;
-                            lb += o * o;
+                    for (f = 0; f < nf; f++) /* depth: the nearest facet of body b (boxes no nearer than d skipped) */
+                        if (m->facet_body[f] == b && jamfe__box_dist2(fb + 6 * (size_t)f, p) < d * d) {
+                            double df = jamfe__facet_dist(m, c, f, p);
+                            if (df < d) d = df;
                         }
-                        if (lb >= d * d) continue;
-                        for (a = 0; a < 4; a++)
-                            for (i = 0; i < 3; i++) xf[a][i] = c->x[3 * (size_t)m->facet[4 * f + a] + i];
-                        for (i = 0; i < 3; i++) pc[i] = p[i];
-                        jamfe__project((const jamfe__cx(*)[3])xf, pc, xi);
-                        for (i = 0; i < 2; i++) {
-                            double v = creal(xi[i]);
-                            xi[i] = v != v ? 0 : v > 1 ? 1 : v < -1 ? -1 : v;
-                        }
-                        for (i = 0; i < 3; i++) {
-                            xc[i] = 0;
-                            for (a = 0; a < 4; a++)
-                                xc[i] += 0.25 * (1 + jamfe__quad_corner[a][0] * creal(xi[0])) *
-                                         (1 + jamfe__quad_corner[a][1] * creal(xi[1])) * creal(xf[a][i]);
-                            dd += (p[i] - xc[i]) * (p[i] - xc[i]);
-                        }
-                        if (dd < d * d) d = sqrt(dd);
-                    }
                     if (d < HUGE_VAL && depth && d > depth[m->slave[k]]) depth[m->slave[k]] = d;
                     if (d < HUGE_VAL && d > worst) {
                         worst = d;
