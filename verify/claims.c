@@ -627,8 +627,10 @@ static void claims_fibres(void)
             vf = mesh_fraction(&r);
             snprintf(note, sizeof note, "meshed V_f / V0 = %.6f (exact phi rho_f^2 = %.6f)", vf, phi(Rs[j]) * rho_f() * rho_f());
             add(name, "-", E * vf, k, 0, 1e-3, "quadratic c0+c1x+c2x^2, F^d in [0.002, 0.01]", note);
-            if (g == 0 && j > 0) { /* the circle's chords: converge the section, mesh 2, 4, 8 */
-                static const int fm[3] = {2, 4, 8};
+            if (g == 0 && j > 0) { /* the circle's chords: converge the section, mesh 4, 8, 16
+                   (the graded meshes' area error of R = t, 4.4e-2, 9.6e-3, 3.0e-3, 8.3e-4,
+                   2.0e-4 at 2, 4, 8, 16, 32, approaches its asymptotic order 2 only past mesh 8) */
+                static const int fm[3] = {4, 8, 16};
                 double v[3], order, ex;
                 int q;
                 for (q = 0; q < 3; q++) {
@@ -646,8 +648,9 @@ static void claims_fibres(void)
                 add_study(name, fm, v, phi(Rs[j]), "chords of the curved section: area error O(h^2)");
                 richardson(studies + n_studies - 1, &order, &ex);
                 snprintf(name, sizeof name, "square R = %gt zz > 1 slope = phi(R) rho_f^2 E (mesh-converged)", Rs[j]);
-                snprintf(note, sizeof note, "Richardson from meshes 2, 4, 8 (order %.2f); mesh 4 alone: %.5f phi", order,
-                         v[1] / phi(Rs[j]));
+                snprintf(note, sizeof note,
+                         "Richardson from meshes 4, 8, 16 (observed order %.2f; with order 2: %.2e); mesh 4 alone: %.5f phi",
+                         order, (v[2] + (v[2] - v[1]) / 3) / phi(Rs[j]) - 1, v[0] / phi(Rs[j]));
                 add(name, "proportional to area (text)", phi(Rs[j]) * rho_f() * rho_f() * E, ex * rho_f() * rho_f() * E,
                     0, 1e-3, "as above, extrapolated", note);
             } else if (Rs[j] == 0) { /* flat faces: the mesh is the exact section */
