@@ -3753,12 +3753,24 @@ JAMFE_API jamfe_result jamfe_pressurise(jamfe_model *m, jamfe_state *s, double p
     return jamfe_homogenised_stress(m, s, s->sC);
 }
 
-/* Step C1 (phase 1: gap closure) or C2 (phase 2: dead load -p I). */
-static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, double p, const jamfe_solver_opts *opts,
+/* Step C1 (phase 1: gap closure) or C2 (phase 2: dead load -p I).
+   Both run in JAMFE__STEPC_INC equal increments (or the caller's, if more).
+   The friction springs record the path of the pressurisation: a path set
+   by where Newton happens to fail gave each solver its own Step C state
+   (staggered R = 0: 2 increments with full Newton or LAPACK, 5 to 8 with
+   UMFPACK and kept factors, whose xy plateaus then differed by 0.6 % of
+   mu p). With equal steps that need no cutback, every solver follows one
+   path. */
+#define JAMFE__STEPC_INC 10
+static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, double p, const jamfe_solver_opts *opts_in,
                                             jamfe_solver_stats *st, int phase)
 {
     jamfe_result r;
+    jamfe_solver_opts eq, *opts = &eq; /* the equal steps (the C1' search below keeps the caller's) */
     int i, j, k;
+    jamfe__defaults(opts_in, &eq);
+    if (eq.n_inc < JAMFE__STEPC_INC) eq.n_inc = JAMFE__STEPC_INC;
+    if (eq.dlam_max > 1.0 / eq.n_inc) eq.dlam_max = 1.0 / eq.n_inc;
     if (phase == 1) jamfe__contact_commit(m, s); /* anchors of the friction springs at the start */
     if (phase == 1 && (m->closure[0] != 0 || m->closure[1] != 0 || m->closure[2] != 0)) {
         /* C1: close the gaps under displacement control (the cell has no
@@ -3770,6 +3782,7 @@ static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, doub
         }
         ((jamfe__work *)m->work)->dirty = 1;
         jamfe_step_begin(m, s);
+        s->dlambda = 0.0; /* start at 1 / n_inc */
         r = jamfe_solve(m, s, opts, st);
         if (r != JAMFE_OK) return r;
         r = jamfe_homogenised_stress(m, s, s->P);
@@ -3790,7 +3803,7 @@ static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, doub
                 jamfe_state_copy(&back, s);
                 m->H_end[4 * k] = target;
                 jamfe_step_begin(m, s);
-                r = jamfe_solve(m, s, opts, st);
+                r = jamfe_solve(m, s, opts_in, st);
                 if (r == JAMFE_OK) r = jamfe_homogenised_stress(m, s, s->P);
                 if (r != JAMFE_OK || s->P[4 * k] < -10 * p) { /* too far: back off */
                     jamfe_state_copy(s, &back);
@@ -3819,6 +3832,7 @@ static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, doub
         }
     ((jamfe__work *)m->work)->dirty = 1;
     jamfe_step_begin(m, s);
+    s->dlambda = 0.0;
     return jamfe_solve(m, s, opts, st);
 }
 

@@ -137,7 +137,12 @@ static int sxy_rows(const char *csv, double *v, int n)
 
 /* --mesh-file: the layered RVE exported as a deck and read back is the
    built-in model (coordinates rounded to 13 digits by the deck); a bad
-   deck and a lattice that does not fit the mesh are input errors. */
+   deck and a lattice that does not fit the mesh are input errors. Both
+   runs use full Newton: the first point takes the interfaces from stick
+   to sliding in one increment of 0.002, and with kept factorisations
+   where it lands depends on the iterates to about 2e-5 (the built-in
+   model alone: 60599.27 to 60600.45 Pa over builds, threads and Newton
+   modes); full Newton lands on the same state in every build. */
 static void mesh_file(char *out, size_t len)
 {
     static char ref[1 << 16];
@@ -148,8 +153,9 @@ static void mesh_file(char *out, size_t len)
     th_path(deck, sizeof deck, "cli_layers.inp");
     snprintf(a1, sizeof a1, "--geometry layers --mesh 2 --mode xx --quiet --export-inp %s", deck);
     rc = run(a1, out, len);
-    rc |= run("--geometry layers --mesh 2 --mode xy --points 5 --quiet", ref, sizeof ref);
-    snprintf(a1, sizeof a1, "--mesh-file %s --lattice 0.002,0.00102,0.002 --gap 0,2e-5,0 --mode xy --points 5", deck);
+    rc |= run("--geometry layers --mesh 2 --mode xy --points 5 --newton full --quiet", ref, sizeof ref);
+    snprintf(a1, sizeof a1,
+             "--mesh-file %s --lattice 0.002,0.00102,0.002 --gap 0,2e-5,0 --mode xy --points 5 --newton full", deck);
     rc |= run(a1, out, len);
     na = sxy_rows(ref, a, 5);
     nb = sxy_rows(out, b, 5);
