@@ -23,6 +23,7 @@ void test_repo(void);
 void test_particles(void);
 void test_messages(void);
 void test_linesearch(void);
+void test_stepc(void);
 
 /* In dependency order; `test_jamfe --only cli` (or any of the names,
    repeatable) runs a part only. */
@@ -38,6 +39,7 @@ static const struct {
     {"periodic", test_periodic},
     {"geometry", test_geometry},
     {"particles", test_particles},
+    {"stepc", test_stepc},
     {"messages", test_messages},
     {"linesearch", test_linesearch},
     {"contact", test_contact},

@@ -1,0 +1,56 @@
+/* [S11] Step C in equal increments (docs/theory.md 7.2): the friction
+   springs record the pressurisation's path, so two solvers must take the
+   same path to give the same Step C state. Measured on the staggered R = 0
+   cell at mesh 4, where kept factorisations used to take 8 increments and
+   full Newton 2, and the xy stress from the two Step C states differed by
+   0.6 % of mu p: now both take 10 + 10 increments and agree. */
+#include "harness.h"
+
+#define MUP (0.6 * 101e3)
+
+static int stepc_xy(int newton, double Fh[9], int *increments, double *sxy)
+{
+    jamfe_solver_opts so = {0};
+    jamfe_solver_stats st = {0};
+    jamfe_model m;
+    jamfe_state C, W;
+    int anchor, k;
+    jamfe_result r;
+    so.newton = newton;
+    if (th_paper_rve(&m, JAMFE_RVE_STAGGERED, 0, 4, JAMFE_FRICTION_PENALTY, 0, NULL, &anchor) != JAMFE_OK) return -1;
+    jamfe_state_init(&C, &m);
+    jamfe_state_init(&W, &m);
+    r = jamfe_pressurise(&m, &C, 101e3, anchor, &so, &st);
+    *increments = st.increments;
+    for (k = 0; k < 9; k++) Fh[k] = C.Fh[k];
+    if (r == JAMFE_OK) r = jamfe_state_copy(&W, &C);
+    if (r == JAMFE_OK) r = jamfe_mode_begin(&m, &W, 1, 2e-3);
+    so.dlam_max = 0.25;
+    for (k = 1; k <= 4 && r == JAMFE_OK; k++) r = jamfe_solve_to(&m, &W, 0.25 * k, &so, NULL);
+    if (r == JAMFE_OK) {
+        double P[9];
+        jamfe_homogenised_stress(&m, &W, P);
+        *sxy = P[1] - W.sC[1];
+    }
+    jamfe_state_free(&W);
+    jamfe_state_free(&C);
+    jamfe_model_free(&m);
+    return r;
+}
+
+void test_stepc(void)
+{
+    double Fk[9], Ff[9], sk = 0, sf = 0, dF = 0;
+    int nk = 0, nf = 0, rk, rf, k;
+    if (th_quick) return; /* (valgrind: two Step C of the staggered cell at mesh 4 take minutes there) */
+    rk = stepc_xy(JAMFE_NEWTON_KEEP, Fk, &nk, &sk);
+    rf = stepc_xy(JAMFE_NEWTON_FULL, Ff, &nf, &sf);
+    for (k = 0; k < 9; k++) dF = fmax(dF, fabs(Fk[k] - Ff[k]));
+    th_check(rk == JAMFE_OK && rf == JAMFE_OK && nk == 20 && nf == nk,
+             "Step C: kept factors and full Newton take the same equal increments (staggered R = 0, mesh 4)",
+             "%d and %d increments (10 + 10 expected: JAMFE__STEPC_INC, no cutback)", nk, nf);
+    th_check(dF < 1e-11, "Step C: ... and end at the same F^h", "max |F^h(keep) - F^h(full)| = %.3g", dF);
+    th_check(rk == JAMFE_OK && rf == JAMFE_OK && fabs(sk - sf) < 1e-6 * MUP,
+             "Step C: ... and the xy stress that follows (2e-3, 4 increments) agrees to 1e-6 mu p",
+             "ds_xy %.9g and %.9g mu p", sk / MUP, sf / MUP);
+}
