@@ -3762,13 +3762,13 @@ JAMFE_API jamfe_result jamfe_pressurise(jamfe_model *m, jamfe_state *s, double p
    mu p). With equal steps that need no cutback, every solver follows one
    path. */
 #define JAMFE__STEPC_INC 10
-static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, double p, const jamfe_solver_opts *opts_in,
+static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, double p, const jamfe_solver_opts *opts,
                                             jamfe_solver_stats *st, int phase)
 {
     jamfe_result r;
-    jamfe_solver_opts eq, *opts = &eq; /* the equal steps (the C1' search below keeps the caller's) */
+    jamfe_solver_opts eq; /* opts in equal steps (the C1' search below keeps opts) */
     int i, j, k;
-    jamfe__defaults(opts_in, &eq);
+    jamfe__defaults(opts, &eq);
     if (eq.n_inc < JAMFE__STEPC_INC) eq.n_inc = JAMFE__STEPC_INC;
     if (eq.dlam_max > 1.0 / eq.n_inc) eq.dlam_max = 1.0 / eq.n_inc;
     if (phase == 1) jamfe__contact_commit(m, s); /* anchors of the friction springs at the start */
@@ -3783,7 +3783,7 @@ static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, doub
         ((jamfe__work *)m->work)->dirty = 1;
         jamfe_step_begin(m, s);
         s->dlambda = 0.0; /* start at 1 / n_inc */
-        r = jamfe_solve(m, s, opts, st);
+        r = jamfe_solve(m, s, &eq, st);
         if (r != JAMFE_OK) return r;
         r = jamfe_homogenised_stress(m, s, s->P);
         if (r != JAMFE_OK) return r;
@@ -3803,7 +3803,7 @@ static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, doub
                 jamfe_state_copy(&back, s);
                 m->H_end[4 * k] = target;
                 jamfe_step_begin(m, s);
-                r = jamfe_solve(m, s, opts_in, st);
+                r = jamfe_solve(m, s, opts, st);
                 if (r == JAMFE_OK) r = jamfe_homogenised_stress(m, s, s->P);
                 if (r != JAMFE_OK || s->P[4 * k] < -10 * p) { /* too far: back off */
                     jamfe_state_copy(s, &back);
@@ -3833,7 +3833,7 @@ static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, doub
     ((jamfe__work *)m->work)->dirty = 1;
     jamfe_step_begin(m, s);
     s->dlambda = 0.0;
-    return jamfe_solve(m, s, opts, st);
+    return jamfe_solve(m, s, &eq, st);
 }
 
 JAMFE_API jamfe_result jamfe_mode_begin(jamfe_model *m, jamfe_state *s, int mode, double a)

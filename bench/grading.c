@@ -29,7 +29,7 @@ static int row(int n, double bias)
     jamfe_rve_opts o = {0};
     jamfe_contact_opts co = {0};
     jamfe_material mat = {2e9, 0.42};
-    jamfe_rve_info info;
+    jamfe_rve_info info = {0};
     jamfe_model m;
     jamfe_state C, W;
     int anchor = -1;

@@ -106,4 +106,35 @@ static inline jamfe_result th_paper_rve(jamfe_model *m, int geometry, double R, 
     return jamfe_rve_model(m, &ro, &mat, &co, 101e3, info, anchor);
 }
 
+/* Step C of m at the paper's p (statistics into stC, may be NULL), then mode
+   to strain from it in 4 equal increments (into stD, may be NULL), both with
+   the solver options so. Fh (may be NULL) receives F^h, ds (on success) the
+   stress change ds = s - s^C at the end; the first failing call's code. */
+static inline jamfe_result th_stepc_mode(jamfe_model *m, int anchor, const jamfe_solver_opts *so, int mode,
+                                         double strain, jamfe_solver_stats *stC, jamfe_solver_stats *stD,
+                                         double Fh[9], double ds[9])
+{
+    jamfe_solver_opts o = *so;
+    jamfe_state C, W;
+    jamfe_result r;
+    int k;
+    jamfe_state_init(&C, m);
+    jamfe_state_init(&W, m);
+    r = jamfe_pressurise(m, &C, 101e3, anchor, so, stC);
+    if (Fh)
+        for (k = 0; k < 9; k++) Fh[k] = C.Fh[k];
+    if (r == JAMFE_OK) r = jamfe_state_copy(&W, &C);
+    if (r == JAMFE_OK) r = jamfe_mode_begin(m, &W, mode, strain);
+    o.dlam_max = 0.25;
+    for (k = 1; k <= 4 && r == JAMFE_OK; k++) r = jamfe_solve_to(m, &W, 0.25 * k, &o, stD);
+    if (r == JAMFE_OK) {
+        double P[9];
+        r = jamfe_homogenised_stress(m, &W, P);
+        for (k = 0; k < 9; k++) ds[k] = P[k] - W.sC[k];
+    }
+    jamfe_state_free(&W);
+    jamfe_state_free(&C);
+    return r;
+}
+
 #endif

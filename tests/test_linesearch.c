@@ -16,28 +16,16 @@ static int run_xy(int line_search, int *increments, int *iterations, int *halvin
     jamfe_solver_opts so = {0};
     jamfe_solver_stats st = {0};
     jamfe_model m;
-    jamfe_state C, W;
-    int anchor, k;
+    int anchor;
     jamfe_result r;
+    double ds[9];
     so.line_search = line_search;
     if (th_paper_rve(&m, JAMFE_RVE_SQUARE, 0, 2, JAMFE_FRICTION_EXACT, 0, NULL, &anchor) != JAMFE_OK) return -1;
-    jamfe_state_init(&C, &m);
-    jamfe_state_init(&W, &m);
-    r = jamfe_pressurise(&m, &C, 101e3, anchor, &so, NULL);
-    if (r == JAMFE_OK) r = jamfe_state_copy(&W, &C);
-    if (r == JAMFE_OK) r = jamfe_mode_begin(&m, &W, 1, 1e-3);
-    so.dlam_max = 0.25;
-    for (k = 1; k <= 4 && r == JAMFE_OK; k++) r = jamfe_solve_to(&m, &W, 0.25 * k, &so, &st);
+    r = th_stepc_mode(&m, anchor, &so, 1, 1e-3, NULL, &st, NULL, ds);
     *increments = st.increments + st.cutbacks;
     *iterations = st.iterations;
     *halvings = st.n_backtrack;
-    if (r == JAMFE_OK) {
-        double P[9];
-        jamfe_homogenised_stress(&m, &W, P);
-        *sxy = P[1] - W.sC[1];
-    }
-    jamfe_state_free(&W);
-    jamfe_state_free(&C);
+    if (r == JAMFE_OK) *sxy = ds[1];
     jamfe_model_free(&m);
     return r;
 }
