@@ -2910,10 +2910,10 @@ JAMFE_API jamfe_result jamfe_check_tangent(jamfe_model *m, const jamfe_state *s,
    ======================================================================== */
 /* Convergence and failure tests of one increment */
 #define JAMFE__DU_ROUNDOFF 1e-12 /* |du| <= this x |u|: the correction no longer changes u's last digits ... */
-#define JAMFE__R_ROUNDOFF 1e-6   /* ... and |R| <= this x f_ref: converged at the round-off floor (nu -> 0.5) */
+#define JAMFE__R_ROUNDOFF 1e-6   /* ... and |R| <= this x f_ref, stalled: converged at the round-off floor (nu -> 0.5) */
 #define JAMFE__FLOOR_ITER 8      /* contact switching floor: from this iteration on, ... */
-#define JAMFE__FLOOR_R 1e-7      /* ... a residual below this x f_ref ... */
-#define JAMFE__FLOOR_STALL 0.1   /* ... that fell by less than this factor over two iterations is accepted */
+#define JAMFE__FLOOR_R 1e-7      /* ... a stalled residual below this x f_ref is accepted */
+#define JAMFE__FLOOR_STALL 0.1   /* stalled: |R| fell by less than this factor in the last iteration */
 #define JAMFE__DIVERGED 1e10     /* |R| above this x max(|R_0|, f_ref): the iterates have diverged */
 #define JAMFE__FREF_MIN 1e-6     /* f_ref >= this x E l^2: a force scale for an unloaded state */
 #define JAMFE__UREF_REL 1e-9     /* |Du| >= this x |u| and ... */
@@ -3198,7 +3198,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             return JAMFE_ERR_CONVERGENCE;
         }
         if (it == 0) r0 = rn;
-        if (it > 1) rprev = rlast;
+        if (it > 0) rprev = rlast; /* the residual one iteration back (at iteration 1, the predictor's) */
         rlast = rn;
         if (it > 0 || nt == 0) {
             uref = jamfe__uref(m, w, s, Hn, &unorm);
@@ -3206,10 +3206,21 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
                 fprintf(o->log, "  inc %d lambda %.9g iter %d  |R|/f_ref %.3e  |du|/|Du| %.3e%s\n", inc,
                         lambda, it, rn / fref, dnorm / uref, chord ? "  (kept LU)" : "");
             if (st) st->last_residual = rn / fref;
-            /* converged; or stalled at round-off: the correction no longer
-               changes u in its last digits and the residual is small */
-            conv = nt == 0 || (rn <= o->rtol * (chord ? JAMFE__KEEP_RTOL : 1.0) * fref && dnorm <= o->utol * uref) ||
-                   (dnorm <= JAMFE__DU_ROUNDOFF * unorm && rn <= JAMFE__R_ROUNDOFF * fref);
+            /* converged; or stalled at round-off: the residual is small and
+               has stopped falling, and the correction no longer changes u in
+               its last digits. While |R| falls, the digits it gains are the
+               solution's: stopping at the first tiny correction instead left
+               the answer dependent on the iteration path (keep vs full) to
+               1e-6. Kept factors converge slowest in the soft modes (sliding
+               rows, turning fibres), which a small residual does not show:
+               their round-off test measures the correction against the
+               increment, not u. */
+            if (chord)
+                conv = (rn <= JAMFE__KEEP_RTOL * o->rtol * fref && dnorm <= o->utol * uref) ||
+                       (dnorm <= JAMFE__DU_ROUNDOFF * uref && rn <= JAMFE__R_ROUNDOFF * fref && rn > JAMFE__KEEP_CONTRACT * rprev);
+            else
+                conv = nt == 0 || (rn <= o->rtol * fref && dnorm <= o->utol * uref) ||
+                       (dnorm <= JAMFE__DU_ROUNDOFF * unorm && rn <= JAMFE__R_ROUNDOFF * fref && rn > JAMFE__FLOOR_STALL * rprev);
             /* the contact switching floor: a small residual that has stopped
                falling comes from slaves flipping between stick and slip or
                between facets at an edge; the state is accepted and the floor
@@ -3760,17 +3771,23 @@ JAMFE_API jamfe_result jamfe_pressurise(jamfe_model *m, jamfe_state *s, double p
    (staggered R = 0: 2 increments with full Newton or LAPACK, 5 to 8 with
    UMFPACK and kept factors, whose xy plateaus then differed by 0.6 % of
    mu p). With equal steps that need no cutback, every solver follows one
-   path. */
+   path. And always in full Newton: the staggered cells end these
+   increments on the contact switching floor, where the state accepted
+   depends on the iterations that reached it (kept factors and full Newton
+   ended 4e-6 apart in F^h; docs/theory.md 7.2). */
 #define JAMFE__STEPC_INC 10
 static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, double p, const jamfe_solver_opts *opts,
                                             jamfe_solver_stats *st, int phase)
 {
     jamfe_result r;
-    jamfe_solver_opts eq; /* opts in equal steps (the C1' search below keeps opts) */
+    jamfe_solver_opts eq, full; /* opts in equal steps, and full Newton (the C1' search below: opts' steps) */
     int i, j, k;
     jamfe__defaults(opts, &eq);
+    full = eq;
+    full.newton = JAMFE_NEWTON_FULL;
     if (eq.n_inc < JAMFE__STEPC_INC) eq.n_inc = JAMFE__STEPC_INC;
     if (eq.dlam_max > 1.0 / eq.n_inc) eq.dlam_max = 1.0 / eq.n_inc;
+    eq.newton = JAMFE_NEWTON_FULL; /* the same iterations whatever opts->newton says (above) */
     if (phase == 1) jamfe__contact_commit(m, s); /* anchors of the friction springs at the start */
     if (phase == 1 && (m->closure[0] != 0 || m->closure[1] != 0 || m->closure[2] != 0)) {
         /* C1: close the gaps under displacement control (the cell has no
@@ -3803,7 +3820,7 @@ static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, doub
                 jamfe_state_copy(&back, s);
                 m->H_end[4 * k] = target;
                 jamfe_step_begin(m, s);
-                r = jamfe_solve(m, s, opts, st);
+                r = jamfe_solve(m, s, &full, st);
                 if (r == JAMFE_OK) r = jamfe_homogenised_stress(m, s, s->P);
                 if (r != JAMFE_OK || s->P[4 * k] < -10 * p) { /* too far: back off */
                     jamfe_state_copy(s, &back);
@@ -4488,7 +4505,8 @@ struct jamfe__cwork {
     int oom;           /* a binning ran out of memory */
     double lo[3], hs;  /* grid origin and cell size */
     double F[9], rad;  /* F and search radius of the current positions */
-    double *x;         /* [3 n_nodes] current positions */
+    double *x;         /* [3 n_nodes] current positions X + u (the search) */
+    double *u;         /* [3 n_nodes] displacements u (the contact forces: jamfe__patch_x) */
     int *cur_f, *cur_i;/* [n_slaves] current pairing */
     double *cur_xi;    /* [2 n_slaves] */
     unsigned char *cur_hold; /* [n_slaves] held xi components of the pairing (jamfe__try_facet) */
@@ -4521,6 +4539,7 @@ static void jamfe__cwork_free(struct jamfe__cwork *c)
     JAMFE_FREE(c->cell_list);
     JAMFE_FREE(c->cell_fill);
     JAMFE_FREE(c->x);
+    JAMFE_FREE(c->u);
     JAMFE_FREE(c->cur_f);
     JAMFE_FREE(c->cur_i);
     JAMFE_FREE(c->cur_xi);
@@ -4772,17 +4791,29 @@ static int jamfe__pnode(const jamfe_model *m, const jamfe__cwork *c, int f, int 
 
 /* Current (complex) positions of facet f's patch points in image img (the
    neighbours' points move with the image too: they enter only through
-   differences). */
+   differences), relative to the point O of the reference configuration:
+   x - O = ((X - O) + L) + (u + (F - I) L), L the image's lattice shift.
+   Why relative: the gap is a difference of nearly equal positions. Formed
+   from absolute positions (|x| up to twice the cell, with the images) it
+   carries a rounding of 1e-16 |x| ~ 4e-19 m that changes with every
+   correction of u; eps_N turns it into a force noise that sets Newton's
+   floor (|R|/f_ref ~ 3e-8 on the square R = 0 array, with stresses then
+   known to ~1e-6 only, through the sliding rows' soft modes). With O the
+   slave's reference position, X - O + L is rounded once (a fixed
+   perturbation of the geometry, no noise) and the changing part is u,
+   some 100 times smaller than |x|: the floor drops to ~5e-10. */
 static void jamfe__patch_x(const jamfe_model *m, const jamfe__cwork *c, const double F[9], int f, int img,
-                           jamfe__cx (*P)[3])
+                           const double O[3], jamfe__cx (*P)[3])
 {
     int i, k, np = jamfe__npatch(c, f), s[3];
-    double L[3];
+    double L[3], HL[3];
     jamfe__img_shift(img, s);
     jamfe__shift_L(m, s, L);
+    for (k = 0; k < 3; k++) HL[k] = (F[3 * k] - (k == 0)) * L[0] + (F[3 * k + 1] - (k == 1)) * L[1] + (F[3 * k + 2] - (k == 2)) * L[2];
     for (i = 0; i < np; i++) {
-        const double *x = c->x + 3 * (size_t)jamfe__pnode(m, c, f, i);
-        for (k = 0; k < 3; k++) P[i][k] = x[k] + F[3 * k] * L[0] + F[3 * k + 1] * L[1] + F[3 * k + 2] * L[2];
+        size_t n = (size_t)jamfe__pnode(m, c, f, i);
+        const double *X = m->mesh.X + 3 * n, *u = c->u + 3 * n;
+        for (k = 0; k < 3; k++) P[i][k] = ((X[k] - O[k]) + L[k]) + (u[k] + HL[k]);
     }
 }
 
@@ -4797,8 +4828,9 @@ static void jamfe__patch_local(const jamfe_model *m, const jamfe__cwork *c, int 
 /* The patch of facet f in image img at the current positions. */
 static void jamfe__patch(const jamfe_model *m, const jamfe__cwork *c, const double F[9], int f, int img, jamfe__surf *S)
 {
+    static const double origin[3] = {0, 0, 0};
     jamfe__cx P[JAMFE__PMAX][3];
-    jamfe__patch_x(m, c, F, f, img, P);
+    jamfe__patch_x(m, c, F, f, img, origin, P);
     jamfe__surf_make(c, f, (const jamfe__cx(*)[3])P, S);
 }
 
@@ -5283,6 +5315,7 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     c->te = te;
     c->tlen = tlen;
     c->x = (double *)jamfe__calloc(3 * (size_t)m->mesh.n_nodes, sizeof(double));
+    c->u = (double *)jamfe__calloc(3 * (size_t)m->mesh.n_nodes, sizeof(double));
     c->cur_f = (int *)jamfe__calloc((size_t)ns, sizeof(int));
     c->cur_i = (int *)jamfe__calloc((size_t)ns, sizeof(int));
     c->cur_xi = (double *)jamfe__calloc(2 * (size_t)ns, sizeof(double));
@@ -5293,7 +5326,7 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     c->sbody = (int *)jamfe__calloc((size_t)ns, sizeof(int));
     c->tT = (double *)jamfe__calloc(4 * (size_t)ns, sizeof(double));
     c->Ke = (double *)jamfe__calloc(9 * JAMFE__NLMAX * JAMFE__NLMAX, sizeof(double));
-    if (!c->x || !c->cur_f || !c->cur_i || !c->cur_xi || !c->cur_hold || !c->stat || !c->tN || !c->ns || !c->sbody || !c->tT || !c->Ke ||
+    if (!c->x || !c->u || !c->cur_f || !c->cur_i || !c->cur_xi || !c->cur_hold || !c->stat || !c->tN || !c->ns || !c->sbody || !c->tT || !c->Ke ||
 
         jamfe__contact_patches(m, c, NULL) != JAMFE_OK) {
         jamfe__cwork_free(c);
@@ -5319,7 +5352,10 @@ static void jamfe__contact_grid(jamfe_model *m, const jamfe_state *s, jamfe__cwo
     for (n = 0; n < nn; n++) {
         double u[3];
         jamfe_node_u(m, s, n, u);
-        for (k = 0; k < 3; k++) c->x[3 * (size_t)n + k] = m->mesh.X[3 * (size_t)n + k] + u[k];
+        for (k = 0; k < 3; k++) {
+            c->x[3 * (size_t)n + k] = m->mesh.X[3 * (size_t)n + k] + u[k];
+            c->u[3 * (size_t)n + k] = u[k];
+        }
     }
     /* outward normals of the slaves' own surfaces (facet normals summed) */
     memset(c->ns, 0, sizeof(double) * 3 * (size_t)m->n_slaves);
@@ -5670,9 +5706,10 @@ static jamfe_result jamfe__contact_assemble(jamfe_model *m, const jamfe_state *s
         jamfe__local(m, sn, none, rn, D);
         jamfe__patch_local(m, c, c->cur_f[k], c->cur_i[k], rn + 3, D + 3);
         if (has_anchor) jamfe__patch_local(m, c, s->c_facet[k], s->c_img[k], rn + 3 + 3 * npc, D + 3 + 3 * npc);
-        for (i = 0; i < 3; i++) x[0][i] = p[i];
-        jamfe__patch_x(m, c, F, c->cur_f[k], c->cur_i[k], x + 1);
-        if (has_anchor) jamfe__patch_x(m, c, F, s->c_facet[k], s->c_img[k], x + 1 + npc);
+        /* positions relative to the slave's reference position (jamfe__patch_x: why) */
+        for (i = 0; i < 3; i++) x[0][i] = c->u[3 * (size_t)sn + i];
+        jamfe__patch_x(m, c, F, c->cur_f[k], c->cur_i[k], m->mesh.X + 3 * (size_t)sn, x + 1);
+        if (has_anchor) jamfe__patch_x(m, c, F, s->c_facet[k], s->c_img[k], m->mesh.X + 3 * (size_t)sn, x + 1 + npc);
         st = jamfe__contact_kernel(&cp, c, c->cur_f[k], s->c_facet[k], (const jamfe__cx(*)[3])x, c->cur_xi + 2 * k,
                                    has_anchor, s->c_xi + 2 * k, s->c_lam + 4 * k, 0, rc, &tN, NULL, W, c->tT + 4 * k);
         c->stat[k] = st;

@@ -22,6 +22,7 @@ static int nop(void *u, const jamfe_point *pt)
 
 void test_kinks(void)
 {
+    static const double origin[3] = {0, 0, 0}; /* absolute positions (jamfe__patch_x) */
     jamfe_rve_opts o = {0};
     jamfe_contact_opts co = {0};
     jamfe_material mat = {2e9, 0.42};
@@ -63,7 +64,7 @@ void test_kinks(void)
     for (f = 0; f < m.n_facets; f++) {
         jamfe__cx P[JAMFE__PMAX][3];
         jamfe__surf S;
-        jamfe__patch_x(&m, c, c->F, f, 13, P);
+        jamfe__patch_x(&m, c, c->F, f, 13, origin, P);
         jamfe__surf_make(c, f, (const jamfe__cx(*)[3])P, &S);
         if (S.limited) {
             n_lim++;
@@ -80,7 +81,7 @@ void test_kinks(void)
         jamfe__cx P[JAMFE__PMAX][3];
         double worst = 0, gmax = 0;
         int q, i, j;
-        jamfe__patch_x(&m, c, c->F, f_lim, 13, P);
+        jamfe__patch_x(&m, c, c->F, f_lim, 13, origin, P);
         for (q = 0; q < 4; q++) {
             jamfe__cx xi[2] = {-0.9 + 0.6 * q, 0.7 - 0.45 * q}, v[3] = {0.3, -0.8, 0.52}, g[3 * JAMFE__PMAX];
             jamfe__surf S;
