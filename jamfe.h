@@ -519,10 +519,11 @@ enum {
                               (quadratic convergence; the reference) */
 };
 enum {
-    JAMFE_LINE_SEARCH_OFF = 0, /* every Newton step taken whole (default) */
-    JAMFE_LINE_SEARCH_ON = 1   /* halve a Newton step that raises the residual or inverts an
-                                  element, up to 6 times, else take it whole (opt-in: not yet
-                                  verified over the paper's figure set; docs/theory.md 8.1) */
+    JAMFE_LINE_SEARCH_ON = 0,  /* halve a Newton step that raises the residual or inverts an
+                                  element, up to 6 times, else take it whole (default: fewer
+                                  cutbacks, so the increments, and with elastic slip the
+                                  answer, depend less on the solver; docs/theory.md 8.1) */
+    JAMFE_LINE_SEARCH_OFF = 1  /* every Newton step taken whole */
 };
 typedef struct jamfe_solver_opts {
     double rtol;      /* force residual / reference force (default 1e-10) */
@@ -534,7 +535,7 @@ typedef struct jamfe_solver_opts {
     double dlam_max;  /* largest increment (default 1) */
     int linsolver;    /* JAMFE_LINSOLVE_* (default AUTO) */
     int newton;       /* JAMFE_NEWTON_* (default KEEP) */
-    int line_search;  /* JAMFE_LINE_SEARCH_OFF (default) or _ON: halve a Newton step that raises |R| */
+    int line_search;  /* JAMFE_LINE_SEARCH_ON (default): halve a Newton step that raises |R|; or _OFF */
     FILE *log;        /* per-iteration log, or NULL for silence */
     double (*clock)(void); /* seconds, for the timing statistics; NULL = clock() */
 } jamfe_solver_opts;
@@ -2106,6 +2107,8 @@ typedef struct jamfe__work {
     double t_contact; /* seconds in contact assembly, accumulated over the model's life */
     int keep_wait, keep_backoff; /* JAMFE_NEWTON_KEEP: increments left in full Newton, and their
                                     number after the next failure of kept factors (S9) */
+    int it_near;         /* the iteration of the last increment at which |R| first fell to
+                            JAMFE__NEAR f_ref (-1: never): its effort for the increment control */
     double sparse_flops; /* AUTO: flops of the last sparse factorisation (0: none yet) */
     int *eq;          /* [3*n_nodes] equation of a free independent component, else -1 */
     int heq[9];       /* border index of a free component of H, else -1 */
@@ -2925,6 +2928,8 @@ JAMFE_API jamfe_result jamfe_check_tangent(jamfe_model *m, const jamfe_state *s,
 #define JAMFE__EASY 4            /* ... easy: at most this many iterations, */
 #define JAMFE__EASY_KEPT 8       /* or this many when kept factors were used (cheap iterations) */
 #define JAMFE__HARD 12           /* at least this many iterations: the next shrinks ... */
+#define JAMFE__NEAR 1e-7         /* iterations counted to |R| <= this x f_ref: those after it only win
+                                    digits at the floor, and how many it takes depends on rounding */
 #define JAMFE__SHRINK 0.7        /* ... by this factor */
 #define JAMFE__AUG_MAX 40        /* exact contact laws: at most this many multiplier updates */
 #define JAMFE__LS_HALVINGS 6     /* line search: a Newton step that raises |R| is halved at most this many times */
@@ -3144,6 +3149,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
         Hn[k] = s->H[k];
     }
     *iters = 0;
+    w->it_near = -1;
     jamfe__contact_reset_hints(m); /* facet hints live within one increment: reproducible */
     /* KEEP: the tangent the last converged increment assembled at its end,
        not yet factorised (a failure leaves no factors: assembled below) */
@@ -3206,6 +3212,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
                 fprintf(o->log, "  inc %d lambda %.9g iter %d  |R|/f_ref %.3e  |du|/|Du| %.3e%s\n", inc,
                         lambda, it, rn / fref, dnorm / uref, chord ? "  (kept LU)" : "");
             if (st) st->last_residual = rn / fref;
+            if (w->it_near < 0 && rn <= JAMFE__NEAR * fref) w->it_near = it;
             /* converged; or stalled at round-off: the residual is small and
                has stopped falling, and the correction no longer changes u in
                its last digits. While |R| falls, the digits it gains are the
@@ -3328,7 +3335,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
     if (s->dlambda > o.dlam_max) s->dlambda = o.dlam_max;
     while (s->lambda < lambda_end) {
         double dl = s->dlambda, target;
-        int its = 0, its_aug = 0, truncated = 0, resolves0 = st->n_resolve;
+        int its = 0, its_aug = 0, truncated = 0, resolves0 = st->n_resolve, near;
         if (s->lambda + dl >= lambda_end - JAMFE__LAMBDA_TOL * dl) {
             dl = lambda_end - s->lambda;
             truncated = 1;
@@ -3360,6 +3367,7 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             w->keep_backoff = 0;
         }
         o.newton = newton;
+        near = w->it_near; /* (before the repeats of the exact laws) */
         if (r == JAMFE_OK && m->n_slaves > 0 &&
             (m->copt.friction == JAMFE_FRICTION_EXACT || m->copt.normal == JAMFE_NORMAL_EXACT)) {
             /* exact stick or normal contact (augmented Lagrangian, Uzawa):
@@ -3402,8 +3410,9 @@ JAMFE_API jamfe_result jamfe_solve_to(jamfe_model *m, jamfe_state *s, double lam
             jamfe__contact_commit(m, s); /* friction history: the return map's anchors */
             if (its + its_aug > st->max_iter_inc) st->max_iter_inc = its + its_aug;
             if (!truncated || dl >= s->dlambda) {
-                if (its <= (st->n_resolve > resolves0 ? JAMFE__EASY_KEPT : JAMFE__EASY)) s->dlambda = dl * JAMFE__GROW;
-                else if (its >= JAMFE__HARD) s->dlambda = dl * JAMFE__SHRINK;
+                int effort = near >= 0 ? near : its;
+                if (effort <= (st->n_resolve > resolves0 ? JAMFE__EASY_KEPT : JAMFE__EASY)) s->dlambda = dl * JAMFE__GROW;
+                else if (effort >= JAMFE__HARD) s->dlambda = dl * JAMFE__SHRINK;
                 if (s->dlambda > o.dlam_max) s->dlambda = o.dlam_max;
             }
             continue;

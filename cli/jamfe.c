@@ -272,12 +272,14 @@ static const option_spec option_table[] = {
              "the same either way)"},
     {"--newton", "N", "keep", OPT_CHOICE, AT(newton), .check = "keep|full", .meta = META_CONTACT,
      .help = "keep (reuse the last LU factorisation while it contracts the\n"
-             "residual) or full (factorise at every iteration) (default %D)"},
-    {"--line-search", "L", "off", OPT_CHOICE, AT(line_search), .check = "off|on", .meta = META_CONTACT,
-     .help = "off (every Newton step taken whole) or on (a step that raises\n"
-             "the residual or inverts an element is halved, up to 6 times:\n"
-             "fewer cutbacks where contacts switch; the increments, and so\n"
-             "the elastic-slip history, can differ) (default %D)"},
+             "residual) or full (factorise at every iteration) in Step D;\n"
+             "Step C always factorises (default %D)"},
+    {"--line-search", "L", "on", OPT_CHOICE, AT(line_search), .check = "off|on", .meta = META_CONTACT,
+     .help = "on (a step that raises the residual or inverts an element is\n"
+             "halved, up to 6 times: fewer cutbacks where contacts switch,\n"
+             "so the increments, and with elastic slip the curve, depend\n"
+             "less on the solver) or off (every Newton step taken whole)\n"
+             "(default %D)"},
     {"--slip-tol", "f", "0.0005", OPT_REAL, AT(slip_tol), .lo = 0, .hi = 1, .range = OPEN_LO | OPEN_HI,
      .check = "a fraction of the element length, 0 < f < 1", .meta = META_CONTACT,
      .help = "elastic slip tolerance, fraction of the element length, > 0\n"

@@ -948,11 +948,12 @@ static int write_reports(double elapsed, int quick)
                "result is seen; tolerances are justified by the studies below.\n\n",
             quick ? " --quick" : "", JAMFE_VERSION_STRING, elapsed,
             SOLVER.newton == JAMFE_NEWTON_KEEP
-                ? "the library's default solver, Newton with kept factorisations, and its default contact settings "
+                ? "the library's default solver, Newton with kept factorisations (Step D; Step C always full Newton) "
+                  "and the line search, and its default contact settings "
                   "(penalty normal law, elastic-slip friction, smooth master surfaces, the staggered array on the "
                   "paper's cell); VERIFY_NEWTON=full recomputes it with a tangent at every iteration"
                 : "full Newton, a tangent at every iteration (VERIFY_NEWTON=full; the default, kept factorisations, "
-                  "is what `make verify` runs), and the default contact settings");
+                  "is what `make verify` runs), the line search and the default contact settings");
     fprintf(f, "**%d claims: %d PASS, %d FAIL.**\n\n", n_claims, n_claims - fails, fails);
     fprintf(f, "| claim | paper | exact | measured | error | tol | result | fit window | note |\n");
     fprintf(f, "|---|---|---|---|---|---|---|---|---|\n");
