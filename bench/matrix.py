@@ -676,6 +676,11 @@ def write_determinism(out, meta, runs, results, tags, notes):
             if tag == "threads2" and meta_v.get("threads") not in (None, 2):
                 txt += "; BLAS threads %s" % meta_v.get("threads")
             ok = not c["mismatch"] and c["worst"] <= TOL and str(v["exit"]) == str(ref["exit"]) and c["n"] > 0
+            if not ok and not c["mismatch"] and c["n"] > 0:
+                dm, axis = matrix_compare.mirrored(ref_rows, rows, mup)
+                if dm is not None and dm <= TOL:  # the other branch of a symmetric problem
+                    txt += "; mirror image (%s -> -%s): %.2g" % (axis, axis, dm)
+                    d[tag + "_mirror"] = "yes"
             d[tag] = txt + ("" if ok else " **FAIL**")
             d[tag + "_worst"] = "%.3g" % c["worst"]
             d[tag + "_ok"] = "yes" if ok else "no"
@@ -707,8 +712,10 @@ def write_determinism(out, meta, runs, results, tags, notes):
     for t in tags:
         n_ok = sum(1 for d in drows if d.get(t + "_ok") == "yes")
         n_cmp = sum(1 for d in drows if t + "_ok" in d)
-        L.append("- `%s`: %d of %d compared runs within %g (and the same rows and exit status); worst %.3g (%s)"
-                 % (t, n_ok, n_cmp, TOL, worst[t][0], worst[t][1] or "-"))
+        n_mir = sum(1 for d in drows if d.get(t + "_mirror") == "yes")
+        L.append("- `%s`: %d of %d compared runs within %g (and the same rows and exit status); worst %.3g (%s)%s"
+                 % (t, n_ok, n_cmp, TOL, worst[t][0], worst[t][1] or "-",
+                    "; %d of the others are mirror images of the reference (matrix_compare.py --mirror)" % n_mir if n_mir else ""))
     L += ["", "## Per run", "", md_table(drows, ["key", "ref_exit", "ref_rows"] + tags,
                                          ["run", "ref exit", "ref rows"] + tags), ""]
     with open(out + "-determinism.md", "w") as f:

@@ -16,6 +16,13 @@ reached, whether every compared number is bit-identical (the same decimal
 text: the CLI prints 17 significant digits, so equal text is equal bits),
 and where the rows stop matching (a different row count, or a row whose
 F^d differs). Exit status 0 if the rows match and d <= tol, 1 otherwise.
+
+With --mirror, also d for OTHER mirrored: the sign of the components odd
+under a reflection x -> -x, y -> -y or z -> -z that leaves the mode's own
+component unchanged is flipped, and the smallest d over those reflections
+is reported. A run whose rows match the reference only that way took the
+mirror image of its branch: a component that vanishes in the symmetric
+answer (the transverse shear of a compression, say) got the other sign.
 Python 3 standard library only.
 """
 import argparse
@@ -63,6 +70,29 @@ def mu_p(meta):
     return MU_P_DEFAULT
 
 
+def odd(col, axis):
+    """Does stress component col (s_ij) change sign under axis -> -axis?"""
+    return (col[2] == axis) != (col[3] == axis)
+
+
+def mirrored(ref_rows, rows, mup):
+    """(d, axis) of the best reflection of rows (see the module text), or
+    (None, None) when no reflection leaves the mode's component unchanged."""
+    best = (None, None)
+    if not rows:
+        return best
+    own = "s_" + rows[0][0]
+    for axis in "xyz":
+        if odd(own, axis):
+            continue
+        flip = [r[:2] + ["%r" % (-float(v)) if odd(col, axis) else v for col, v in zip(STRESS, r[2:11])] + r[11:]
+                for r in rows]
+        d = compare(ref_rows, flip, mup)["worst"]
+        if best[0] is None or d < best[0]:
+            best = (d, axis)
+    return best
+
+
 def compare(ref_rows, rows, mup):
     """A dict: worst (d), worst_fd, worst_col, bitwise (all compared numbers
     identical), n_ref, n, matched (rows compared), mismatch (text or '')."""
@@ -97,6 +127,7 @@ def main():
     ap.add_argument("ref")
     ap.add_argument("other")
     ap.add_argument("--tol", type=float, default=1e-6)
+    ap.add_argument("--mirror", action="store_true", help="also compare OTHER's mirror images (module text)")
     a = ap.parse_args()
     ref_rows, meta = read_rows(a.ref)
     rows, _ = read_rows(a.other)
@@ -108,6 +139,10 @@ def main():
           ("not bit-identical" + ("; " + c["mismatch"] if c["mismatch"] else "")))
     ok = not c["mismatch"] and c["worst"] <= a.tol and c["n_ref"] > 0
     print("within %g: %s" % (a.tol, "yes" if ok else "no"))
+    if a.mirror:
+        d, axis = mirrored(ref_rows, rows, mu_p(meta))
+        print("mirrored: no reflection keeps the mode" if d is None else
+              "mirrored (%s -> -%s): %.3g%s" % (axis, axis, d, " (a mirror image)" if d <= a.tol else ""))
     return 0 if ok else 1
 
 
