@@ -297,7 +297,10 @@ void test_hertz(void)
        contact edge x = a stays on a node, so the errors are comparable) */
     static const int n_a[3] = {4, 8, 16};
     hz_result R[3];
-    int n = th_quick ? 2 : 3, k;
+    /* --quick (the valgrind subset): a/h = 4 only, which passes the finest
+       mesh's tolerances too (a 1.7 %, p0 1.5 %); a/h = 8 takes 20 min under
+       valgrind since Step C runs in full Newton */
+    int n = th_quick ? 1 : 3, k;
     char name[160];
     /* Tolerance on the finest mesh, 2 % for a and for p0, from the error
        budget: discretisation (the fit's error falls roughly as 0.1 h / a:
