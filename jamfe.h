@@ -3789,14 +3789,13 @@ static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, doub
                                             jamfe_solver_stats *st, int phase)
 {
     jamfe_result r;
-    jamfe_solver_opts eq, full; /* opts in equal steps, and full Newton (the C1' search below: opts' steps) */
+    jamfe_solver_opts own, eq; /* full Newton (above) in the caller's steps (the C1' search), and in equal steps */
     int i, j, k;
-    jamfe__defaults(opts, &eq);
-    full = eq;
-    full.newton = JAMFE_NEWTON_FULL;
+    jamfe__defaults(opts, &own);
+    own.newton = JAMFE_NEWTON_FULL;
+    eq = own;
     if (eq.n_inc < JAMFE__STEPC_INC) eq.n_inc = JAMFE__STEPC_INC;
     if (eq.dlam_max > 1.0 / eq.n_inc) eq.dlam_max = 1.0 / eq.n_inc;
-    eq.newton = JAMFE_NEWTON_FULL; /* the same iterations whatever opts->newton says (above) */
     if (phase == 1) jamfe__contact_commit(m, s); /* anchors of the friction springs at the start */
     if (phase == 1 && (m->closure[0] != 0 || m->closure[1] != 0 || m->closure[2] != 0)) {
         /* C1: close the gaps under displacement control (the cell has no
@@ -3829,7 +3828,7 @@ static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, doub
                 jamfe_state_copy(&back, s);
                 m->H_end[4 * k] = target;
                 jamfe_step_begin(m, s);
-                r = jamfe_solve(m, s, &full, st);
+                r = jamfe_solve(m, s, &own, st);
                 if (r == JAMFE_OK) r = jamfe_homogenised_stress(m, s, s->P);
                 if (r != JAMFE_OK || s->P[4 * k] < -10 * p) { /* too far: back off */
                     jamfe_state_copy(s, &back);
