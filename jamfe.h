@@ -4301,13 +4301,70 @@ JAMFE_API jamfe_result jamfe_write_vtu(jamfe_model *m, const jamfe_state *s, con
    variation of xi, n and the return map, and non-symmetric as friction is.
    ======================================================================== */
 
+/* The same iteration in real arithmetic, for real points (the contact
+   search, the overlap check, the residual): its results are the complex
+   iteration's to the last bit (with zero imaginary parts complex products,
+   sums and quotients round as real ones), at a quarter of the cost. */
+static int jamfe__project_real(const double x[4][3], const double p[3], double xi[2])
+{
+    const double(*c)[2] = jamfe__quad_corner;
+    int it, a, k, conv = 0;
+    for (it = 0; it < 30; it++) {
+        double N, d0, d1_, xc[3] = {0, 0, 0}, t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0}, t12[3] = {0, 0, 0};
+        double r1 = 0, r2 = 0, a11 = 0, a12 = 0, a22 = 0, det, d1, d2;
+        for (a = 0; a < 4; a++) {
+            N = 0.25 * (1 + c[a][0] * xi[0]) * (1 + c[a][1] * xi[1]);
+            d0 = 0.25 * c[a][0] * (1 + c[a][1] * xi[1]);
+            d1_ = 0.25 * c[a][1] * (1 + c[a][0] * xi[0]);
+            for (k = 0; k < 3; k++) {
+                xc[k] += N * x[a][k];
+                t1[k] += d0 * x[a][k];
+                t2[k] += d1_ * x[a][k];
+                t12[k] += 0.25 * c[a][0] * c[a][1] * x[a][k];
+            }
+        }
+        for (k = 0; k < 3; k++) {
+            double e = xc[k] - p[k];
+            r1 += e * t1[k];
+            r2 += e * t2[k];
+            a11 += t1[k] * t1[k];
+            a22 += t2[k] * t2[k];
+            a12 += t1[k] * t2[k] + e * t12[k];
+        }
+        det = a11 * a22 - a12 * a12;
+        if (det == 0) return 0;
+        d1 = (a22 * r1 - a12 * r2) / det;
+        d2 = (a11 * r2 - a12 * r1) / det;
+        xi[0] -= d1;
+        xi[1] -= d2;
+        for (k = 0; k < 2; k++) xi[k] = xi[k] > 3 ? 3 : xi[k] < -3 ? -3 : xi[k];
+        if (conv || fabs(d1) + fabs(d2) < 1e-12) {
+            if (++conv >= 3) return 1;
+        }
+    }
+    return 0;
+}
+
 /* Closest-point projection of p on the facet x[4][3] (complex, so that the
    derivative of xi is carried along): Newton on (x(xi) - p) . x,xi_k = 0.
    Returns 1 when the real part converged. */
 static int jamfe__project(const jamfe__cx x[4][3], const jamfe__cx p[3], jamfe__cx xi[2])
 {
     const double(*c)[2] = jamfe__quad_corner;
-    int it, a, k, conv = 0;
+    int it, a, k, conv = 0, real = cimag(xi[0]) == 0 && cimag(xi[1]) == 0;
+    for (k = 0; k < 3; k++) real &= cimag(p[k]) == 0 && cimag(x[0][k]) == 0 && cimag(x[1][k]) == 0 &&
+                                    cimag(x[2][k]) == 0 && cimag(x[3][k]) == 0;
+    if (real) {
+        double xr[4][3], pr[3], xir[2] = {creal(xi[0]), creal(xi[1])};
+        for (k = 0; k < 3; k++) {
+            pr[k] = creal(p[k]);
+            for (a = 0; a < 4; a++) xr[a][k] = creal(x[a][k]);
+        }
+        conv = jamfe__project_real((const double(*)[3])xr, pr, xir);
+        xi[0] = xir[0];
+        xi[1] = xir[1];
+        return conv;
+    }
     for (it = 0; it < 30; it++) {
         jamfe__cx N[4], d[4][2], xc[3] = {0, 0, 0}, t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0}, t12[3] = {0, 0, 0};
         jamfe__cx r1 = 0, r2 = 0, a11 = 0, a12 = 0, a22 = 0, det, d1, d2;
@@ -6336,13 +6393,25 @@ static double jamfe__overlap(jamfe_model *m, const jamfe_state *s, int *node, in
                 if (b == c->sbody[k] && im == 13) continue;
                 if (jamfe__box_dist2(bb + 6 * b, p) > 0) continue;
                 for (e = 0; e < ne; e++) {
-                    double xe[8][3], d = HUGE_VAL;
+                    double xe[8][3], d = HUGE_VAL, q0, qf;
+                    int f0;
                     if (m->mesh.body[e] != b || jamfe__box_dist2(eb + 6 * (size_t)e, p) > 0) continue;
                     for (a = 0; a < 8; a++)
                         for (i = 0; i < 3; i++) xe[a][i] = c->x[3 * (size_t)m->mesh.hex[8 * e + a] + i];
                     if (!jamfe__in_hex((const double(*)[3])xe, p)) continue;
-                    for (f = 0; f < nf; f++) /* depth: the nearest facet of body b (boxes no nearer than d skipped) */
-                        if (m->facet_body[f] == b && jamfe__box_dist2(fb + 6 * (size_t)f, p) < d * d) {
+                    /* depth: the nearest facet of body b. No facet is nearer
+                       than its box: the one with the nearest box is measured
+                       first, then only those whose box is nearer than the
+                       distance found (one to four projections, not one per
+                       facet: this check runs after every increment) */
+                    for (f = 0, q0 = HUGE_VAL, f0 = -1; f < nf; f++)
+                        if (m->facet_body[f] == b && (qf = jamfe__box_dist2(fb + 6 * (size_t)f, p)) < q0) {
+                            q0 = qf;
+                            f0 = f;
+                        }
+                    if (f0 >= 0) d = jamfe__facet_dist(m, c, f0, p);
+                    for (f = 0; f < nf; f++)
+                        if (f != f0 && m->facet_body[f] == b && jamfe__box_dist2(fb + 6 * (size_t)f, p) < d * d) {
                             double df = jamfe__facet_dist(m, c, f, p);
                             if (df < d) d = df;
                         }
