@@ -2053,7 +2053,7 @@ JAMFE_API jamfe_result jamfe_hex8(const jamfe_material *mat, int formulation,
             const double *ga = g[q][a];
             double Tga[3];
             for (i = 0; i < 3; i++) Tga[i] = T[3 * i] * ga[0] + T[3 * i + 1] * ga[1] + T[3 * i + 2] * ga[2];
-            for (b = 0; b < 8; b++) {
+            for (b = a; b < 8; b++) { /* K is symmetric: the blocks b >= a, mirrored below */
                 const double *gb = g[q][b];
                 double Tgb[3], gab = ga[0] * gb[0] + ga[1] * gb[1] + ga[2] * gb[2], gtg = 0;
                 double diag, volq = hybrid ? 0.0 : kappa * J * J;
@@ -2077,9 +2077,14 @@ JAMFE_API jamfe_result jamfe_hex8(const jamfe_material *mat, int formulation,
         double c = kappa / V0;
         for (a = 0; a < 8; a++)
             for (i = 0; i < 3; i++)
-                for (b = 0; b < 8; b++)
+                for (b = a; b < 8; b++)
                     for (k = 0; k < 3; k++) K[(3 * a + i) * 24 + 3 * b + k] += c * Jg_a[a][i] * Jg_a[b][k];
     }
+    if (K)
+        for (a = 0; a < 8; a++)
+            for (b = a + 1; b < 8; b++)
+                for (i = 0; i < 3; i++)
+                    for (k = 0; k < 3; k++) K[(3 * b + k) * 24 + 3 * a + i] = K[(3 * a + i) * 24 + 3 * b + k];
     if (info) {
         for (i = 0; i < 9; i++) info->P[i] /= V0;
         info->p = kappa * dv / V0; /* = volume mean of the pointwise p for Q1 */
@@ -2939,6 +2944,14 @@ JAMFE_API jamfe_result jamfe_check_tangent(jamfe_model *m, const jamfe_state *s,
 #define JAMFE__KEEP_RTOL 1e-3     /* rtol x this after one: a chord step lands just below the tolerance */
 #define JAMFE__KEEP_NEAR 1e-6     /* kept factors that stop contracting below this x f_ref: Newton finishes */
 #define JAMFE__KEEP_BACKOFF 32    /* after failures of kept factors, full Newton for 1, 2, 4 ... this many increments */
+/* Confirmed Newton: Step C's mode (jamfe__pressurise_steps). Newton, except
+   that the step after one that converged to the floor's neighbourhood reuses
+   its factors: that step only confirms the state (a correction of the order
+   of the round-off), and a tangent for it would cost two thirds of the
+   layers' Step C. */
+#define JAMFE__NEWTON_CONFIRM 2
+#define JAMFE__CONFIRM_CONTRACT 1e-3 /* a Newton step that cut |R| by this and brought it below JAMFE__NEAR
+                                        f_ref: the step that only confirms it reuses its factors */
 
 static double jamfe__now(const jamfe_solver_opts *o)
 {
@@ -3015,13 +3028,19 @@ static jamfe_result jamfe__assemble_timed(jamfe_model *m, const jamfe_state *s, 
    the next 1, 2, 4 ... JAMFE__KEEP_BACKOFF increments too. */
 typedef struct jamfe__reuse {
     int keep;      /* the policy is on (JAMFE_NEWTON_KEEP) */
+    int confirm;   /* JAMFE__NEWTON_CONFIRM: Newton, but a converged residual is confirmed with its factors */
     int newton;    /* kept factors stopped contracting near the solution: Newton to the end */
     int n_chord;   /* steps taken with kept factors that contracted */
     double r_step; /* |R| before the last step */
 } jamfe__reuse;
 
 /* Assemble and factorise the tangent at this iteration? */
-static int jamfe__reuse_tangent(const jamfe__reuse *p, int factored) { return !p->keep || p->newton || !factored; }
+static int jamfe__reuse_tangent(const jamfe__reuse *p, int factored, int it)
+{
+    if (!factored) return 1;
+    if (p->keep) return p->newton;
+    return !p->confirm || it == 0; /* CONFIRM: the residual first, the tangent once it is wanted */
+}
 
 /* After a step with kept factors, at residual rn: 0 go on with them,
    1 assemble the tangent here and continue with Newton, -1 give up (the
@@ -3133,11 +3152,13 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
     int nn = m->mesh.n_nodes, nt = w->n_eq + w->nb, c, k, it;
     double dH[9], Hn[9], r0 = 0.0, dnorm = 0.0, rprev = 1e300, rlast = 1e300;
     int chord = 0; /* the last correction came from kept factors */
-    jamfe__reuse pol = {0, 0, 0, 1e300};
+    int confirming = 0; /* the last correction confirmed a Newton step with its factors (CONFIRM) */
+    jamfe__reuse pol = {0, 0, 0, 0, 1e300};
     jamfe_result res;
     int n_half = 0;                   /* line search: halvings of the last Newton step */
     double alpha = 1.0, r_step = 1e300, dnorm_full = 0.0; /* its length as a fraction, |R| before it, |du| */
     pol.keep = o->newton == JAMFE_NEWTON_KEEP;
+    pol.confirm = o->newton == JAMFE__NEWTON_CONFIRM;
     /* the prescribed increments (displacements, F) and the loads at lambda */
     for (c = 0; c < 3 * nn; c++) {
         w->dup[c] = m->fixed[c] ? m->u0[c] + lambda * (m->u_end[c] - m->u0[c]) - s->u[c] : 0.0;
@@ -3157,7 +3178,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
     w->K_end = 0;
     for (it = 0;; it++) {
         double rn, fref, uref, unorm;
-        int conv, floor, want_K = it < o->max_iter && jamfe__reuse_tangent(&pol, w->ls.factored);
+        int conv, floor, want_K = it < o->max_iter && jamfe__reuse_tangent(&pol, w->ls.factored, it);
         /* the predictor: with a fresh tangent, its linear part K_fp du_p is
            assembled at u_n (element by element); with kept factors the
            prescribed increments are applied first and the residual at
@@ -3173,12 +3194,14 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
         }
         res = jamfe__assemble_timed(m, s, want_K, linear_pred ? dH : NULL, o, st, why, wl);
         rn = res == JAMFE_OK && nt > 0 ? jamfe__norm(w->R, nt) : 0.0;
-        if (o->line_search == JAMFE_LINE_SEARCH_ON && it > 0 && !chord && n_half >= 0 &&
+        if (o->line_search == JAMFE_LINE_SEARCH_ON && it > 0 && !chord && !confirming && n_half >= 0 &&
             (res == JAMFE_ERR_INVERTED || (res == JAMFE_OK && rn > r_step))) {
             /* the line search: a Newton step that raised |R| (or inverted an
                element) is halved, and the residual taken again there; when
                no halving helps, the whole step is taken after all (a contact
-               that must switch before |R| can fall) */
+               that must switch before |R| can fall). Not after kept factors
+               (they contract slowly by design) nor after a confirmation (its
+               correction is round-off: halving it cannot lower |R|) */
             double back = n_half < JAMFE__LS_HALVINGS ? 0.5 * alpha : alpha - 1.0;
             for (c = 0; c < 3 * nn; c++)
                 if (w->eq[c] >= 0) s->u[c] -= back * w->dx[w->eq[c]];
@@ -3210,7 +3233,7 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
             uref = jamfe__uref(m, w, s, Hn, &unorm);
             if (o->log)
                 fprintf(o->log, "  inc %d lambda %.9g iter %d  |R|/f_ref %.3e  |du|/|Du| %.3e%s\n", inc,
-                        lambda, it, rn / fref, dnorm / uref, chord ? "  (kept LU)" : "");
+                        lambda, it, rn / fref, dnorm / uref, chord ? "  (kept LU)" : confirming ? "  (confirmed)" : "");
             if (st) st->last_residual = rn / fref;
             if (w->it_near < 0 && rn <= JAMFE__NEAR * fref) w->it_near = it;
             /* converged; or stalled at round-off: the residual is small and
@@ -3250,7 +3273,19 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
                 jamfe__contact_switching(m, why, wl);
                 return JAMFE_ERR_CONVERGENCE;
             }
-            if (!want_K) {
+            if (!want_K && pol.confirm) {
+                /* a Newton step that brought |R| from far to the floor's
+                   neighbourhood is followed by one that only confirms it:
+                   the factors of that step give the same small correction
+                   (the tangent has not changed in any digit that matters);
+                   after a confirmation that did not converge, Newton */
+                int confirm = !confirming && rn <= JAMFE__NEAR * fref && rn <= JAMFE__CONFIRM_CONTRACT * rprev;
+                if (!confirm) {
+                    want_K = 1;
+                    res = jamfe__assemble_timed(m, s, 1, NULL, o, st, why, wl);
+                    if (res != JAMFE_OK) return res;
+                }
+            } else if (!want_K) {
                 int v = jamfe__reuse_verdict(&pol, rn, fref);
                 if (v < 0) {
                     snprintf(why, wl, "the kept factorisation did not contract the residual at iteration %d (|R|/f_ref = %.3e)",
@@ -3270,7 +3305,8 @@ static jamfe_result jamfe__increment(jamfe_model *m, jamfe_state *s, double lamb
         alpha = 1.0;
         n_half = 0;
         res = jamfe__newton_solve(m, o, st, want_K);
-        chord = !want_K;
+        chord = !want_K && pol.keep;
+        confirming = !want_K && pol.confirm;
         if (res != JAMFE_OK) {
             snprintf(why, wl, "linear solve at iteration %d: %s%s", it, jamfe_result_string(res),
                      res == JAMFE_ERR_SINGULAR ? " (an unconstrained rigid-body mode?)" : "");
@@ -3792,7 +3828,7 @@ static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, doub
     jamfe_solver_opts own, eq; /* full Newton (above) in the caller's steps (the C1' search), and in equal steps */
     int i, j, k;
     jamfe__defaults(opts, &own);
-    own.newton = JAMFE_NEWTON_FULL;
+    own.newton = JAMFE__NEWTON_CONFIRM;
     eq = own;
     if (eq.n_inc < JAMFE__STEPC_INC) eq.n_inc = JAMFE__STEPC_INC;
     if (eq.dlam_max > 1.0 / eq.n_inc) eq.dlam_max = 1.0 / eq.n_inc;

@@ -80,8 +80,11 @@ static double tangent_error(const jamfe_material *m, int form, const double X[24
         e += (K[i] - Kfd[i]) * (K[i] - Kfd[i]);
         n += K[i] * K[i];
     }
+    /* jamfe_hex8 copies the blocks b < a from b > a: the symmetry is the
+       mechanics' (a hyperelastic tangent), so it is measured on the finite
+       differences, which know nothing of that copy */
     for (i = 0; i < 24; i++)
-        for (j = 0; j < 24; j++) s += pow(K[24 * i + j] - K[24 * j + i], 2);
+        for (j = 0; j < 24; j++) s += pow(Kfd[24 * i + j] - Kfd[24 * j + i], 2);
     *sym_err = sqrt(s / n);
     *energy_err = sqrt(ge / gn);
     return sqrt(e / n);
@@ -102,8 +105,8 @@ void test_element(void)
             double err = tangent_error(&m, form, X, u, &sym, &en);
             snprintf(name, sizeof name, "%s tangent = FD of residual (distorted, prestrained, nu = %g)", fn, m.nu);
             th_le(name, err, 1e-6);
-            snprintf(name, sizeof name, "%s tangent symmetric (nu = %g)", fn, m.nu);
-            th_le(name, sym, 1e-12);
+            snprintf(name, sizeof name, "%s FD tangent symmetric (nu = %g)", fn, m.nu);
+            th_le(name, sym, 1e-8);
             snprintf(name, sizeof name, "%s residual = FD of energy (nu = %g)", fn, m.nu);
             th_le(name, en, 1e-6);
         }
