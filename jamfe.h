@@ -76,8 +76,9 @@
      S10 Periodic cell, paper Eq. (1): lattice pairing and the virtual points
          (jamfe_periodic), the homogenised stress (jamfe_homogenised_stress)
      S11 Load path: Step C pressurisation (jamfe_pressurise), Step D modes
-         F = F^d . F^h (jamfe_mode_begin, jamfe_run_mode), restart files
-         (jamfe_state_write, jamfe_state_read)
+         F = F^d . F^h (jamfe_mode_begin, jamfe_run_mode), which of two
+         mirror-image branches is reported (jamfe_mirror_axes, jamfe__branch_*),
+         restart files (jamfe_state_write, jamfe_state_read)
      S12 Output: VTK files (jamfe_write_vtu)
      S13 Contact over the super-cell images:
            smooth master surfaces (Nagata patches): jamfe__surf_make, jamfe__surf_eval
@@ -608,15 +609,30 @@ typedef struct jamfe_point {
     double F[9];       /* macroscopic F */
     int increments, iterations; /* spent since the previous point */
     int cutbacks;               /* increments cut back (failed and retried smaller) since then */
+    int mirror;  /* ds and F are those of the computed state reflected by x_a -> -x_a for each bit a
+                    (0: the computed state itself): the branch rule of S11 */
+    int branch;  /* non-zero: at this point the state broke the cell's mirror symmetry of the
+                    reflections in these bits; component branch_comp decided which branch is reported */
+    int branch_comp;
+    int branch_flip; /* ... and the computed state had it negative (reflected from here on) */
+    int branch_stepc; /* ... decided by: 0 this point's ds, 1 F^h of Step C, 2 s^C of Step C */
+    double branch_other; /* that component on the other branch (the mirror image) */
 } jamfe_point;
 /* Return non-zero to stop the run (e.g. an output error). */
 typedef int (*jamfe_point_fn)(void *user, const jamfe_point *pt);
+
+/* The cell's mirror symmetries: bit a set when the periodic cell (lattice,
+   nodes, elements) maps onto itself under x_a -> -x_a (0: none, or not a
+   periodic cell). */
+JAMFE_API int jamfe_mirror_axes(const jamfe_model *m);
 
 /* Run one mode from the Step C state C (not modified) to F^d_ij - delta_ij =
    strain in `points` equal output steps, streaming each converged point to
    fn. `work` is a state used for the run (initialised by the caller with
    jamfe_state_init); on failure it holds the last converged point and m->msg
-   says where the run stopped. */
+   says where the run stopped. Where the path breaks a mirror symmetry of the
+   cell, the points report the branch the rule of S11 chooses (pt->mirror,
+   pt->branch; work holds the computed state, not reflected). */
 JAMFE_API jamfe_result jamfe_run_mode(jamfe_model *m, const jamfe_state *C, int mode,
                                       double strain, int points, const jamfe_solver_opts *opts,
                                       jamfe_point_fn fn, void *user, jamfe_state *work);
@@ -2115,6 +2131,7 @@ typedef struct jamfe__work {
     int it_near;         /* the iteration of the last increment at which |R| first fell to
                             JAMFE__NEAR f_ref (-1: never): its effort for the increment control */
     double sparse_flops; /* AUTO: flops of the last sparse factorisation (0: none yet) */
+    int mirror;          /* the cell's mirror symmetries (bit a: x_a -> -x_a; -1: not yet known; S11) */
     int *eq;          /* [3*n_nodes] equation of a free independent component, else -1 */
     int heq[9];       /* border index of a free component of H, else -1 */
     jamfe_linsys ls;
@@ -2225,6 +2242,7 @@ JAMFE_API jamfe_result jamfe_model_init(jamfe_model *m, const jamfe_mesh *mesh,
     w->v = (double *)jamfe__calloc(3 * nn, sizeof(double));
     if (!w->eq || !w->fint || !w->dup || !w->ubak || !w->v) goto oom;
     w->dirty = 1;
+    w->mirror = -1;
     /* reference volume and characteristic length */
     for (e = 0; e < mesh->n_hex; e++) {
         double Xe[24], ue[24] = {0}, re[24];
@@ -3704,6 +3722,7 @@ JAMFE_API jamfe_result jamfe_periodic(jamfe_model *m, const double A[9], double 
     memcpy(m->A, A, sizeof m->A);
     m->V0 = fabs(det);
     m->periodic = 1;
+    ((jamfe__work *)m->work)->mirror = -1;
     if (jamfe__surfaces(m, xi, lo, ftol) != JAMFE_OK) r = jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
     ((jamfe__work *)m->work)->dirty = 1;
 done:
@@ -3923,12 +3942,245 @@ JAMFE_API jamfe_result jamfe_mode_begin(jamfe_model *m, jamfe_state *s, int mode
     return JAMFE_OK;
 }
 
+/* ---- Mirror-image branches ----
+   A cell that maps onto itself under the reflection x_a -> -x_a (through
+   the centre of its nodes' box, its lattice included), loaded by a mode
+   whose component is even under it (i = a and j = a, or neither) from a
+   Step C state that is even too, has with every solution path its mirror
+   image: the components with exactly one index a change sign. Where the
+   path breaks the symmetry (a buckling row, a rotating fibre), rounding
+   picks the branch, and builds picked differently (square R = t in xx
+   compression: s_xy = +-0.0012 mu p). The rule: the first component
+   (in the order xx, xy, ..., zz) that some remaining reflection can
+   change and that exceeds JAMFE__BRANCH_TOL x max(|ds|, mu p) is made
+   positive, by reporting the mirror image of the computed state where it
+   is negative; the reflections that change it are then spent, and later
+   components are decided by the others. Below the tolerance the rows are
+   as computed (their odd components are round-off). */
+#define JAMFE__BRANCH_TOL 1e-7
+
+/* Is the point set P[n] (3 each) invariant under x_a -> 2 c_a - x_a modulo
+   the lattice? f[4 n] is workspace. Sorted by the first fractional
+   coordinate, each image is looked up in a window of that coordinate. */
+static int jamfe__mirror_points(const double *P, int n, int a, const double c[3], const double A[9],
+                                const double Ai[9], double tol, double *f)
+{
+    double eps = 0;
+    int i, j, k, q;
+    for (k = 0; k < 3; k++) eps += fabs(Ai[k]) * tol; /* a length tol along any axis, in units of a_1 */
+    for (i = 0; i < n; i++) {
+        for (k = 0; k < 3; k++)
+            f[4 * i + k] = Ai[3 * k] * P[3 * i] + Ai[3 * k + 1] * P[3 * i + 1] + Ai[3 * k + 2] * P[3 * i + 2];
+        f[4 * i + 3] = i;
+        f[4 * i] -= floor(f[4 * i]);
+    }
+    /* insertion sort of the rows by f_1 would be O(n^2); shell sort is enough here */
+    for (q = n / 2; q > 0; q /= 2)
+        for (i = q; i < n; i++)
+            for (j = i; j >= q && f[4 * (j - q)] > f[4 * j]; j -= q)
+                for (k = 0; k < 4; k++) {
+                    double t = f[4 * j + k];
+                    f[4 * j + k] = f[4 * (j - q) + k];
+                    f[4 * (j - q) + k] = t;
+                }
+    for (i = 0; i < n; i++) {
+        double y[3], g[3], lo;
+        int found = 0, wrap;
+        for (k = 0; k < 3; k++) y[k] = P[3 * i + k];
+        y[a] = 2 * c[a] - y[a];
+        for (k = 0; k < 3; k++) g[k] = Ai[3 * k] * y[0] + Ai[3 * k + 1] * y[1] + Ai[3 * k + 2] * y[2];
+        g[0] -= floor(g[0]);
+        for (wrap = -1; wrap <= 1 && !found; wrap++) {
+            int b = 0, e = n;
+            lo = g[0] + wrap - eps;
+            while (b < e) { /* first row with f_1 >= lo */
+                int mid = (b + e) / 2;
+                if (f[4 * mid] < lo) b = mid + 1;
+                else e = mid;
+            }
+            for (j = b; j < n && f[4 * j] <= g[0] + wrap + eps && !found; j++) {
+                double d[3], fr[3], len = 0;
+                int r = (int)f[4 * j + 3];
+                for (k = 0; k < 3; k++) d[k] = y[k] - P[3 * r + k];
+                for (k = 0; k < 3; k++) {
+                    fr[k] = Ai[3 * k] * d[0] + Ai[3 * k + 1] * d[1] + Ai[3 * k + 2] * d[2];
+                    fr[k] -= floor(fr[k] + 0.5); /* modulo the lattice */
+                }
+                for (k = 0; k < 3; k++) {
+                    double x = A[3 * k] * fr[0] + A[3 * k + 1] * fr[1] + A[3 * k + 2] * fr[2];
+                    len += x * x;
+                }
+                found = len <= tol * tol;
+            }
+        }
+        if (!found) return 0;
+    }
+    return 1;
+}
+
+/* The cell's mirror symmetries, bit a for x_a -> -x_a: the lattice maps
+   onto itself (A^-1 R A integer), and so do the nodes and the element
+   centroids, to 1e-6 of the element length (computed once per model). */
+static int jamfe__mirror_axes(const jamfe_model *m)
+{
+    jamfe__work *w = (jamfe__work *)m->work;
+    const jamfe_mesh *me = &m->mesh;
+    int nn = me->n_nodes, ne = me->n_hex, n = nn > ne ? nn : ne, a, i, k, e;
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL}, c[3], Ai[9], det;
+    double *f, *cen, tol = 1e-6 * m->lchar;
+    if (w->mirror >= 0) return w->mirror;
+    w->mirror = 0;
+    det = jamfe__det3(m->A);
+    if (!m->periodic || !(fabs(det) > 0) || nn == 0) return 0;
+    jamfe__inv3(m->A, det, Ai);
+    f = (double *)jamfe__calloc(4 * (size_t)n, sizeof(double));
+    cen = (double *)jamfe__calloc(3 * (size_t)(ne > 0 ? ne : 1), sizeof(double));
+    if (!f || !cen) {
+        JAMFE_FREE(f);
+        JAMFE_FREE(cen);
+        w->mirror = -1;
+        return 0;
+    }
+    for (i = 0; i < nn; i++)
+        for (k = 0; k < 3; k++) {
+            if (me->X[3 * i + k] < lo[k]) lo[k] = me->X[3 * i + k];
+            if (me->X[3 * i + k] > hi[k]) hi[k] = me->X[3 * i + k];
+        }
+    for (k = 0; k < 3; k++) c[k] = 0.5 * (lo[k] + hi[k]);
+    for (e = 0; e < ne; e++)
+        for (i = 0; i < 8; i++)
+            for (k = 0; k < 3; k++) cen[3 * e + k] += 0.125 * me->X[3 * me->hex[8 * e + i] + k];
+    for (a = 0; a < 3; a++) {
+        int ok = 1;
+        for (i = 0; i < 3 && ok; i++) /* N = A^-1 R A, R = diag(1, .., -1 (at a), .., 1) */
+            for (k = 0; k < 3 && ok; k++) {
+                double x = 0;
+                int j;
+                for (j = 0; j < 3; j++) x += Ai[3 * i + j] * (j == a ? -1.0 : 1.0) * m->A[3 * j + k];
+                ok = fabs(x - floor(x + 0.5)) < 1e-9;
+            }
+        if (ok && jamfe__mirror_points(me->X, nn, a, c, m->A, Ai, tol, f) &&
+            jamfe__mirror_points(cen, ne, a, c, m->A, Ai, tol, f))
+            w->mirror |= 1 << a;
+    }
+    JAMFE_FREE(f);
+    JAMFE_FREE(cen);
+    return w->mirror;
+}
+
+/* The sign of component c (3 i + j) under the reflections in bits g. */
+static int jamfe__mirror_sign(int g, int c)
+{
+    int a, sg = 1;
+    for (a = 0; a < 3; a++)
+        if ((g >> a & 1) && ((c / 3 == a) != (c % 3 == a))) sg = -sg;
+    return sg;
+}
+
+/* The branch rule's state for one mode run (see above). */
+typedef struct jamfe__branch {
+    int group[8], n;  /* the reflections (bit sets) still free to choose a branch */
+    int applied;      /* the reflection the rows report */
+    int decided;      /* bit c: component c's sign is settled */
+    double mup;       /* mu p (p from the Step C state), the floor of the scale */
+    int c_h, c_comp, c_flip, c_src; /* Step C's own decision (jamfe__branch_decide; c_src 1: F^h, 2: s^C) */
+    double c_other;   /* for the first point: the component decided on the other branch */
+} jamfe__branch;
+
+/* Settle the components of v (scale: the tolerance's) that exceed the
+   tolerance and that a reflection still free changes: each is made
+   positive (b->applied), and the reflections that change it are spent.
+   The first decision is returned in *h (the reflection, 0: none), *comp
+   and *flip (the computed value was negative). */
+static void jamfe__branch_decide(jamfe__branch *b, const double v0[9], double scale, int *h, int *comp, int *flip)
+{
+    int c, i, k;
+    *h = *flip = 0;
+    *comp = -1;
+    for (c = 0; c < 9; c++) {
+        int g = -1;
+        double v = jamfe__mirror_sign(b->applied, c) * v0[c];
+        if ((b->decided >> c & 1) || !(fabs(v) > JAMFE__BRANCH_TOL * scale)) continue;
+        b->decided |= 1 << c;
+        for (i = 0; i < b->n && g < 0; i++)
+            if (jamfe__mirror_sign(b->group[i], c) < 0) g = b->group[i];
+        if (g < 0) continue; /* even under every reflection left */
+        if (*comp < 0) {
+            *h = g;
+            *comp = c;
+            *flip = v < 0;
+        }
+        if (v < 0) b->applied ^= g;
+        for (i = k = 0; i < b->n; i++) /* keep the reflections that leave c alone */
+            if (jamfe__mirror_sign(b->group[i], c) > 0) b->group[k++] = b->group[i];
+        b->n = k;
+    }
+}
+
+/* The reflections of the cell that keep the mode's component; a Step C
+   state that already broke one of them (F^h, then s^C) is settled first. */
+static void jamfe__branch_begin(const jamfe_model *m, const jamfe_state *C, int mode, jamfe__branch *b)
+{
+    int axes = jamfe__mirror_axes(m), a, g, c, h, k, f;
+    double scale = 0;
+    memset(b, 0, sizeof *b);
+    for (a = 0; a < 3; a++)
+        if ((mode / 3 == a) != (mode % 3 == a)) axes &= ~(1 << a);
+    for (g = 0; g < 8; g++)
+        if ((g & axes) == g) b->group[b->n++] = g;
+    for (c = 0; c < 9; c++)
+        if (fabs(C->sC[c]) > scale) scale = fabs(C->sC[c]);
+    b->mup = m->copt.mu * scale;
+    if (!(b->mup > 1e-9 * m->mat.E)) b->mup = 1e-9 * m->mat.E;
+    jamfe__branch_decide(b, C->Fh, 1.0, &b->c_h, &b->c_comp, &b->c_flip);
+    b->c_src = 1;
+    if (b->c_h) b->c_other = -fabs(C->Fh[b->c_comp]);
+    jamfe__branch_decide(b, C->sC, scale, &h, &k, &f);
+    if (b->c_h == 0 && h) {
+        b->c_h = h;
+        b->c_comp = k;
+        b->c_flip = f;
+        b->c_src = 2;
+        b->c_other = -fabs(C->sC[k]);
+    }
+}
+
+/* Settle the components this point decides and reflect ds, F to the branch
+   reported. */
+static void jamfe__branch_point(jamfe__branch *b, jamfe_point *pt)
+{
+    double scale = b->mup;
+    int c;
+    for (c = 0; c < 9; c++)
+        if (fabs(pt->ds[c]) > scale) scale = fabs(pt->ds[c]);
+    jamfe__branch_decide(b, pt->ds, scale, &pt->branch, &pt->branch_comp, &pt->branch_flip);
+    pt->branch_stepc = 0;
+    pt->branch_other = pt->branch ? -fabs(pt->ds[pt->branch_comp]) : 0.0;
+    if (b->c_h) { /* Step C's decision, reported with the first point */
+        pt->branch = b->c_h;
+        pt->branch_comp = b->c_comp;
+        pt->branch_flip = b->c_flip;
+        pt->branch_stepc = b->c_src;
+        pt->branch_other = b->c_other;
+        b->c_h = 0;
+    }
+    pt->mirror = b->applied;
+    for (c = 0; c < 9; c++) {
+        int sg = jamfe__mirror_sign(b->applied, c);
+        pt->ds[c] *= sg;
+        pt->F[c] *= sg;
+    }
+}
+
+JAMFE_API int jamfe_mirror_axes(const jamfe_model *m) { return m->work ? jamfe__mirror_axes(m) : 0; }
+
 JAMFE_API jamfe_result jamfe_run_mode(jamfe_model *m, const jamfe_state *C, int mode,
                                       double strain, int points, const jamfe_solver_opts *opts,
                                       jamfe_point_fn fn, void *user, jamfe_state *work)
 {
     jamfe_solver_opts o;
     jamfe_result r;
+    jamfe__branch br;
     int k, i;
     if (points < 1) return jamfe__fail(m, JAMFE_ERR_ARG, "points must be >= 1 (got %d)", points);
     r = jamfe_state_copy(work, C);
@@ -3936,6 +4188,7 @@ JAMFE_API jamfe_result jamfe_run_mode(jamfe_model *m, const jamfe_state *C, int 
     r = jamfe_mode_begin(m, work, mode, strain);
     if (r != JAMFE_OK) return r;
     jamfe__defaults(opts, &o);
+    jamfe__branch_begin(m, C, mode, &br);
     /* at least one increment per output point */
     if (o.dlam_max > 1.0 / points) o.dlam_max = 1.0 / points;
     for (k = 1; k <= points; k++) {
@@ -3966,6 +4219,7 @@ JAMFE_API jamfe_result jamfe_run_mode(jamfe_model *m, const jamfe_state *C, int 
         pt.increments = st.increments;
         pt.iterations = st.iterations;
         pt.cutbacks = st.cutbacks;
+        jamfe__branch_point(&br, &pt);
         if (fn && fn(user, &pt)) return jamfe__fail(m, JAMFE_ERR_IO, "mode %s: stopped by the caller", jamfe_mode_name(mode));
     }
     return JAMFE_OK;

@@ -684,6 +684,7 @@ def write_determinism(out, meta, runs, results, tags, notes):
             d[tag] = txt + ("" if ok else " **FAIL**")
             d[tag + "_worst"] = "%.3g" % c["worst"]
             d[tag + "_ok"] = "yes" if ok else "no"
+            d[tag + "_colok"] = "yes" if ok and c["worst_colscale"] <= TOL else "no"
             if c["worst"] > worst[tag][0]:
                 worst[tag] = (c["worst"], r.key)
         drows.append(d)
@@ -701,8 +702,9 @@ def write_determinism(out, meta, runs, results, tags, notes):
          "build) against four variants, each run directly (Step C included): `direct` (the same options: "
          "restart vs. direct, bit-identical expected), `full` (`--newton full`), `threads2` "
          "(`--threads 2`), `lapack` (the CLI built with `make UMFPACK=0`). Each cell is "
-         "max |ds - ds_ref| / max(|ds_ref|, mu p) over the rows both have and the 9 stress columns "
-         "(mu p from the reference's metadata), with its column and F^d - 1; `bit-identical` when every "
+         "max |ds - ds_ref| / max(|ds_ref|, mu p) over the rows both have, |ds_ref| the largest of the row's 9 "
+         "stress components (mu p from the reference's metadata), with the column and F^d - 1 where it is "
+         "reached; `bit-identical` when every "
          "number has the same 17 digits; **FAIL** when it exceeds %g, the rows stop matching (count or "
          "F^d) or the exit status differs." % TOL, ""]
     L += header_lines(meta)
@@ -713,9 +715,12 @@ def write_determinism(out, meta, runs, results, tags, notes):
         n_ok = sum(1 for d in drows if d.get(t + "_ok") == "yes")
         n_cmp = sum(1 for d in drows if t + "_ok" in d)
         n_mir = sum(1 for d in drows if d.get(t + "_mirror") == "yes")
-        L.append("- `%s`: %d of %d compared runs within %g (and the same rows and exit status); worst %.3g (%s)%s"
+        n_col = sum(1 for d in drows if d.get(t + "_colok") == "yes")
+        L.append("- `%s`: %d of %d compared runs within %g (and the same rows and exit status); worst %.3g (%s)%s; "
+                 "%d within %g with each column scaled by its own |ds_ref| (or mu p)"
                  % (t, n_ok, n_cmp, TOL, worst[t][0], worst[t][1] or "-",
-                    "; %d of the others are mirror images of the reference (matrix_compare.py --mirror)" % n_mir if n_mir else ""))
+                    "; %d of the others are mirror images of the reference (matrix_compare.py --mirror)" % n_mir if n_mir else "",
+                    n_col, TOL))
     L += ["", "## Per run", "", md_table(drows, ["key", "ref_exit", "ref_rows"] + tags,
                                          ["run", "ref exit", "ref rows"] + tags), ""]
     with open(out + "-determinism.md", "w") as f:

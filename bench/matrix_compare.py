@@ -7,10 +7,14 @@ Reads the CLI's output (the `#` metadata lines, the header
 mode,Fd,s_xx,...,s_zz,increments,iterations and one row per point) and
 reports
 
-    d = max over rows and the 9 stress columns of
-        |ds - ds_ref| / max(|ds_ref|, mu p)
+    d = max over rows of  max_j |ds_j - ds_ref,j| / max(max_j |ds_ref,j|, mu p)
 
-with mu p from REF's metadata line `# E .. nu .. p P mu MU` (0.6 x 101e3 Pa
+(j over the 9 stress columns: each row's error against the size of that
+row's stress, the criterion of issue 17; before 2026-12-22 each column was
+scaled by its own |ds_ref,j|, which counted the round-off in a component
+that vanishes, 0.3 Pa in s_xy beside s_xx = -2.6e7 Pa, against mu p alone:
+that stricter figure is reported too, as d_col), with mu p from REF's
+metadata line `# E .. nu .. p P mu MU` (0.6 x 101e3 Pa
 when that line is missing), the row (its F^d - 1) and column where it is
 reached, whether every compared number is bit-identical (the same decimal
 text: the CLI prints 17 significant digits, so equal text is equal bits),
@@ -94,9 +98,9 @@ def mirrored(ref_rows, rows, mup):
 
 
 def compare(ref_rows, rows, mup):
-    """A dict: worst (d), worst_fd, worst_col, bitwise (all compared numbers
+    """A dict: worst (d), worst_fd, worst_col, worst_colscale (d_col), bitwise (all compared numbers
     identical), n_ref, n, matched (rows compared), mismatch (text or '')."""
-    out = {"worst": 0.0, "worst_fd": "", "worst_col": "", "bitwise": True,
+    out = {"worst": 0.0, "worst_fd": "", "worst_col": "", "worst_colscale": 0.0, "bitwise": True,
            "n_ref": len(ref_rows), "n": len(rows), "matched": 0, "mismatch": ""}
     for i, (a, b) in enumerate(zip(ref_rows, rows)):
         fa, fb = float(a[1]), float(b[1])
@@ -106,11 +110,13 @@ def compare(ref_rows, rows, mup):
         out["matched"] += 1
         if a[1:11] != b[1:11]:
             out["bitwise"] = False
+        scale = max([abs(float(v)) for v in a[2:11]] + [mup])
         for j, col in enumerate(STRESS):
             x, y = float(a[2 + j]), float(b[2 + j])
-            d = abs(y - x) / max(abs(x), mup)
+            d = abs(y - x) / scale
             if d > out["worst"]:
                 out["worst"], out["worst_fd"], out["worst_col"] = d, a[1], col
+            out["worst_colscale"] = max(out["worst_colscale"], abs(y - x) / max(abs(x), mup))
     if not out["mismatch"] and len(ref_rows) != len(rows):
         out["mismatch"] = "%d rows against %d" % (len(rows), len(ref_rows))
     return out
@@ -133,8 +139,9 @@ def main():
     rows, _ = read_rows(a.other)
     c = compare(ref_rows, rows, mu_p(meta))
     print("rows %d (reference %d), compared %d; mu p = %g" % (c["n"], c["n_ref"], c["matched"], mu_p(meta)))
-    print("max |ds - ds_ref| / max(|ds_ref|, mu p) = %.3g%s" % (
+    print("max |ds - ds_ref| / max(|ds_ref| of the row, mu p) = %.3g%s" % (
         c["worst"], " at F^d - 1 = %s, %s" % (c["worst_fd"], c["worst_col"]) if c["worst_col"] else ""))
+    print("(each column against its own |ds_ref| or mu p: %.3g)" % c["worst_colscale"])
     print("bit-identical" if c["bitwise"] and not c["mismatch"] else
           ("not bit-identical" + ("; " + c["mismatch"] if c["mismatch"] else "")))
     ok = not c["mismatch"] and c["worst"] <= a.tol and c["n_ref"] > 0

@@ -566,6 +566,14 @@ static void metadata(FILE *f, const options *o, const jamfe_model *m, const jamf
     for (i = 0; i < 9; i++) num(f, " ", C->sC[i]);
     if (o->restart) fprintf(f, "\n# stepC read from %s\n", o->restart);
     else fprintf(f, "\n# stepC increments %d iterations %d\n", stc->increments, stc->iterations);
+    if (jamfe_mirror_axes(m)) {
+        static const char *const ax[3] = {"x", "y", "z"};
+        fprintf(f, "# branch rule: the cell is its own mirror image under");
+        for (i = 0; i < 3; i++)
+            if (jamfe_mirror_axes(m) >> i & 1) fprintf(f, " %s -> -%s", ax[i], ax[i]);
+        fprintf(f, "; where a path breaks such a symmetry, the rows report the mirror-image branch whose first odd"
+                   " component above 1e-7 max(|ds|, mu p) is positive (docs/theory.md 7.7)\n");
+    }
     fprintf(f, "mode,Fd,s_xx,s_xy,s_xz,s_yx,s_yy,s_yz,s_zx,s_zy,s_zz,increments,iterations\n");
     fflush(f);
 }
@@ -578,6 +586,27 @@ static int row(void *user, const jamfe_point *pt)
     num(k->csv, ",", pt->Fd);
     for (i = 0; i < 9; i++) num(k->csv, ",", pt->ds[i]);
     fprintf(k->csv, ",%d,%d\n", pt->increments, pt->iterations);
+    if (pt->branch) { /* the rule's choice, and the other branch */
+        static const char *const ax[3] = {"x", "y", "z"}, *const name[9] = {"xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"};
+        static const char *const what[3] = {"s_", "Step C's F^h_", "Step C's s^C_"};
+        int c = pt->branch_comp, a, first = 1;
+        fprintf(k->csv, "# branch at Fd %.9g: %s breaks the symmetry", pt->Fd,
+                pt->branch_stepc ? "the Step C state" : "the state");
+        for (a = 0; a < 3; a++)
+            if (pt->branch >> a & 1) fprintf(k->csv, " %s -> -%s", ax[a], ax[a]);
+        fprintf(k->csv, "; the rows report the branch with %s%s > 0 (%s); the other branch negates", what[pt->branch_stepc],
+                name[c], pt->branch_flip ? "the mirror image of the computed state, from this row on" : "the computed state");
+        for (i = 0; i < 9; i++) {
+            int odd = 0;
+            for (a = 0; a < 3; a++)
+                if ((pt->branch >> a & 1) && ((i / 3 == a) != (i % 3 == a))) odd = !odd;
+            if (odd) fprintf(k->csv, "%s s_%s", first ? "" : ",", name[i]), first = 0;
+        }
+        fprintf(k->csv, ": %s%s = %.6g\n", what[pt->branch_stepc], name[c], pt->branch_other);
+        if (!k->o->quiet)
+            fprintf(stderr, "  %s  F^d - 1 = %-12.6g the path breaks a mirror symmetry: the branch with %s%s > 0 is reported\n",
+                    jamfe_mode_name(pt->mode), pt->Fd, what[pt->branch_stepc], name[c]);
+    }
     if (fflush(k->csv) != 0) return 1;
     if (!k->o->quiet)
         fprintf(stderr, "  %s  F^d - 1 = %-12.6g %3d increments %4d iterations %3d cutbacks  %7.2f s\n",

@@ -24,6 +24,7 @@ void test_particles(void);
 void test_messages(void);
 void test_linesearch(void);
 void test_stepc(void);
+void test_branch(void);
 
 /* In dependency order; `test_jamfe --only cli` (or any of the names,
    repeatable) runs a part only. */
@@ -40,6 +41,7 @@ static const struct {
     {"geometry", test_geometry},
     {"particles", test_particles},
     {"stepc", test_stepc},
+    {"branch", test_branch},
     {"messages", test_messages},
     {"linesearch", test_linesearch},
     {"contact", test_contact},
