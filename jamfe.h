@@ -77,7 +77,8 @@
          (jamfe_periodic), the homogenised stress (jamfe_homogenised_stress)
      S11 Load path: Step C pressurisation (jamfe_pressurise), Step D modes
          F = F^d . F^h (jamfe_mode_begin, jamfe_run_mode), which of two
-         mirror-image branches is reported (jamfe_mirror_axes, jamfe__branch_*),
+         mirror-image branches is reported (jamfe_mirror_axes, jamfe__branch_*;
+         the Step C state reflected: jamfe_state_mirror, jamfe__stepc_branch),
          restart files (jamfe_state_write, jamfe_state_read)
      S12 Output: VTK files (jamfe_write_vtu)
      S13 Contact over the super-cell images:
@@ -452,6 +453,9 @@ typedef struct jamfe_state {
                        contact: on a matching interface each side carries about half) */
     double *c_lam;  /* [4 n_slaves] multipliers: tangential (3; exact stick, else 0) and normal
                        pressure (exact normal contact, else 0) */
+    int mirror;     /* jamfe_pressurise: the Step C state is the computed one reflected by x_a -> -x_a
+                       for each bit a (the branch rule of S11; -1: wanted, not possible; not saved in
+                       restart files, whose state is the reported one) */
 } jamfe_state;
 
 /* Copies mesh; checks material and mesh (JAMFE_ERR_MATERIAL / _MESH). */
@@ -625,6 +629,10 @@ typedef int (*jamfe_point_fn)(void *user, const jamfe_point *pt);
    nodes, elements) maps onto itself under x_a -> -x_a (0: none, or not a
    periodic cell). */
 JAMFE_API int jamfe_mirror_axes(const jamfe_model *m);
+/* Replace s by its mirror image under x_axis -> -x_axis (axis 0, 1, 2), an
+   equilibrium of the same cell: the other branch where s broke that
+   symmetry (JAMFE_ERR_ARG when the cell has no such symmetry). */
+JAMFE_API jamfe_result jamfe_state_mirror(jamfe_model *m, jamfe_state *s, int axis);
 
 /* Run one mode from the Step C state C (not modified) to F^d_ij - delta_ij =
    strain in `points` equal output steps, streaming each converged point to
@@ -2338,6 +2346,7 @@ JAMFE_API jamfe_result jamfe_state_copy(jamfe_state *dst, const jamfe_state *src
     dst->lambda = src->lambda;
     dst->dlambda = src->dlambda;
     dst->anchor = src->anchor;
+    dst->mirror = src->mirror;
     return JAMFE_OK;
 }
 
@@ -3745,7 +3754,7 @@ JAMFE_API jamfe_result jamfe_homogenised_stress(jamfe_model *m, const jamfe_stat
 }
 
 /* ========================================================================
-   [S11] Load path: Step C, Step D, restart files
+   [S11] Load path: Step C, Step D, mirror-image branches, restart files
    Theory (paper section 2, Steps C and D; docs/conventions.md, "Load path"):
    Step C applies the nominal stress s^h = -p 1 literally, as a dead load on
    the virtual points: the force conjugate to H_ij is -p V0 delta_ij. The
@@ -3774,6 +3783,7 @@ JAMFE_API const char *jamfe_mode_name(int mode)
 
 static jamfe_result jamfe__pressurise_steps(jamfe_model *m, jamfe_state *s, double p, const jamfe_solver_opts *opts,
                                             jamfe_solver_stats *st, int phase);
+static int jamfe__stepc_branch(jamfe_model *m, jamfe_state *s);
 
 JAMFE_API jamfe_result jamfe_pressurise(jamfe_model *m, jamfe_state *s, double p, int anchor,
                                         const jamfe_solver_opts *opts, jamfe_solver_stats *st)
@@ -3825,7 +3835,15 @@ JAMFE_API jamfe_result jamfe_pressurise(jamfe_model *m, jamfe_state *s, double p
     if (r != JAMFE_OK) return r;
     s->anchor = anchor;
     for (k = 0; k < 9; k++) s->Fh[k] = s->H[k] + (k % 4 == 0 ? 1.0 : 0.0);
-    return jamfe_homogenised_stress(m, s, s->sC);
+    r = jamfe_homogenised_stress(m, s, s->sC);
+    if (r != JAMFE_OK) return r;
+    s->mirror = jamfe__stepc_branch(m, s); /* the branch rule (S11, "Mirror-image branches") */
+    if (s->mirror > 0) { /* the reflected state's own stress (the reflected s^C, to rounding), searched
+                              afresh: the facet hints are the computed state's */
+        jamfe__contact_reset_hints(m);
+        r = jamfe_homogenised_stress(m, s, s->sC);
+    }
+    return r;
 }
 
 /* Step C1 (phase 1: gap closure) or C2 (phase 2: dead load -p I).
@@ -3959,61 +3977,66 @@ JAMFE_API jamfe_result jamfe_mode_begin(jamfe_model *m, jamfe_state *s, int mode
    as computed (their odd components are round-off). */
 #define JAMFE__BRANCH_TOL 1e-7
 
+static int jamfe__cmp_first(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return a < b ? -1 : a > b;
+}
+
 /* Is the point set P[n] (3 each) invariant under x_a -> 2 c_a - x_a modulo
-   the lattice? f[4 n] is workspace. Sorted by the first fractional
-   coordinate, each image is looked up in a window of that coordinate. */
+   the lattice? f[4 n] is workspace; match (NULL: not wanted) receives for
+   each point the index of its image, or -2 where that image is a point
+   only modulo a lattice vector. Sorted by the first fractional coordinate,
+   each image is looked up in a window of that coordinate. */
 static int jamfe__mirror_points(const double *P, int n, int a, const double c[3], const double A[9],
-                                const double Ai[9], double tol, double *f)
+                                const double Ai[9], double tol, double *f, int *match)
 {
     double eps = 0;
-    int i, j, k, q;
+    int i, j, k;
     for (k = 0; k < 3; k++) eps += fabs(Ai[k]) * tol; /* a length tol along any axis, in units of a_1 */
     for (i = 0; i < n; i++) {
-        for (k = 0; k < 3; k++)
-            f[4 * i + k] = Ai[3 * k] * P[3 * i] + Ai[3 * k + 1] * P[3 * i + 1] + Ai[3 * k + 2] * P[3 * i + 2];
-        f[4 * i + 3] = i;
+        f[4 * i] = Ai[0] * P[3 * i] + Ai[1] * P[3 * i + 1] + Ai[2] * P[3 * i + 2];
         f[4 * i] -= floor(f[4 * i]);
+        f[4 * i + 3] = i;
     }
-    /* insertion sort of the rows by f_1 would be O(n^2); shell sort is enough here */
-    for (q = n / 2; q > 0; q /= 2)
-        for (i = q; i < n; i++)
-            for (j = i; j >= q && f[4 * (j - q)] > f[4 * j]; j -= q)
-                for (k = 0; k < 4; k++) {
-                    double t = f[4 * j + k];
-                    f[4 * j + k] = f[4 * (j - q) + k];
-                    f[4 * (j - q) + k] = t;
-                }
+    qsort(f, (size_t)n, 4 * sizeof(double), jamfe__cmp_first);
     for (i = 0; i < n; i++) {
-        double y[3], g[3], lo;
-        int found = 0, wrap;
+        double y[3], g0;
+        int found = -1, wrap;
         for (k = 0; k < 3; k++) y[k] = P[3 * i + k];
         y[a] = 2 * c[a] - y[a];
-        for (k = 0; k < 3; k++) g[k] = Ai[3 * k] * y[0] + Ai[3 * k + 1] * y[1] + Ai[3 * k + 2] * y[2];
-        g[0] -= floor(g[0]);
-        for (wrap = -1; wrap <= 1 && !found; wrap++) {
+        g0 = Ai[0] * y[0] + Ai[1] * y[1] + Ai[2] * y[2];
+        g0 -= floor(g0);
+        for (wrap = -1; wrap <= 1 && found < 0; wrap++) {
             int b = 0, e = n;
-            lo = g[0] + wrap - eps;
-            while (b < e) { /* first row with f_1 >= lo */
+            while (b < e) { /* first row with f_1 >= g0 + wrap - eps */
                 int mid = (b + e) / 2;
-                if (f[4 * mid] < lo) b = mid + 1;
+                if (f[4 * mid] < g0 + wrap - eps) b = mid + 1;
                 else e = mid;
             }
-            for (j = b; j < n && f[4 * j] <= g[0] + wrap + eps && !found; j++) {
+            for (j = b; j < n && f[4 * j] <= g0 + wrap + eps && found < 0; j++) {
                 double d[3], fr[3], len = 0;
-                int r = (int)f[4 * j + 3];
+                int r = (int)f[4 * j + 3], shifted = 0;
                 for (k = 0; k < 3; k++) d[k] = y[k] - P[3 * r + k];
                 for (k = 0; k < 3; k++) {
+                    double sh;
                     fr[k] = Ai[3 * k] * d[0] + Ai[3 * k + 1] * d[1] + Ai[3 * k + 2] * d[2];
-                    fr[k] -= floor(fr[k] + 0.5); /* modulo the lattice */
+                    sh = floor(fr[k] + 0.5); /* modulo the lattice */
+                    fr[k] -= sh;
+                    shifted |= sh != 0;
                 }
                 for (k = 0; k < 3; k++) {
                     double x = A[3 * k] * fr[0] + A[3 * k + 1] * fr[1] + A[3 * k + 2] * fr[2];
                     len += x * x;
                 }
-                found = len <= tol * tol;
+                if (len > tol * tol) continue;
+                if (!shifted) found = r;
+                else if (match && match[i] != -2) match[i] = -2; /* keep looking for the point itself */
+                else if (!match) found = r;
             }
         }
-        if (!found) return 0;
+        if (found < 0 && !(match && match[i] == -2)) return 0;
+        if (match && found >= 0) match[i] = found;
     }
     return 1;
 }
@@ -4059,8 +4082,8 @@ static int jamfe__mirror_axes(const jamfe_model *m)
                 for (j = 0; j < 3; j++) x += Ai[3 * i + j] * (j == a ? -1.0 : 1.0) * m->A[3 * j + k];
                 ok = fabs(x - floor(x + 0.5)) < 1e-9;
             }
-        if (ok && jamfe__mirror_points(me->X, nn, a, c, m->A, Ai, tol, f) &&
-            jamfe__mirror_points(cen, ne, a, c, m->A, Ai, tol, f))
+        if (ok && jamfe__mirror_points(me->X, nn, a, c, m->A, Ai, tol, f, NULL) &&
+            jamfe__mirror_points(cen, ne, a, c, m->A, Ai, tol, f, NULL))
             w->mirror |= 1 << a;
     }
     JAMFE_FREE(f);
@@ -4172,7 +4195,198 @@ static void jamfe__branch_point(jamfe__branch *b, jamfe_point *pt)
     }
 }
 
+/* The state reflected by x_a -> -x_a through the centre of the nodes' box,
+   in place: the mirror image of an equilibrium, an equilibrium of the
+   same cell (up to rounding and the fibres' weak springs, which the next
+   increment's Newton absorbs). Nodes map to nodes (each to the one at its
+   mirror position), slaves to slaves, facets to facets with their natural
+   coordinates turned by the square's symmetry that maps the corners, and
+   images to images. Returns 0 and changes nothing when any of those maps
+   is not exact (a point whose image is another point only modulo a
+   lattice vector, a slave or facet without one). */
+static int jamfe__mirror_state(const jamfe_model *m, jamfe_state *s, int a)
+{
+    const jamfe_mesh *me = &m->mesh;
+    const double(*qc)[2] = jamfe__quad_corner;
+    int nn = me->n_nodes, ns = m->n_slaves, nf = m->n_facets, i, k, f, ok = 0;
+    int *pi = NULL, *slave_of = NULL, *fmap = NULL, *T = NULL, *nstart = NULL, *nlist = NULL, *ci = NULL, *ch = NULL;
+    double *wk = NULL, *u2 = NULL, *x2 = NULL, lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    double c[3], Ai[9], det = jamfe__det3(m->A), N[9];
+    if (!m->periodic || !(fabs(det) > 0) || nn == 0) return 0;
+    jamfe__inv3(m->A, det, Ai);
+    for (i = 0; i < 3; i++) /* N = A^-1 R A: how the image shifts (lattice coordinates) map */
+        for (k = 0; k < 3; k++) {
+            int j;
+            N[3 * i + k] = 0;
+            for (j = 0; j < 3; j++) N[3 * i + k] += Ai[3 * i + j] * (j == a ? -1.0 : 1.0) * m->A[3 * j + k];
+            N[3 * i + k] = floor(N[3 * i + k] + 0.5);
+        }
+    pi = (int *)jamfe__calloc((size_t)nn, sizeof(int));
+    slave_of = (int *)jamfe__calloc((size_t)nn, sizeof(int));
+    fmap = (int *)jamfe__calloc((size_t)nf + 1, sizeof(int));
+    T = (int *)jamfe__calloc((size_t)nf + 1, sizeof(int));
+    nstart = (int *)jamfe__calloc((size_t)nn + 1, sizeof(int));
+    nlist = (int *)jamfe__calloc(4 * (size_t)nf + 1, sizeof(int));
+    ci = (int *)jamfe__calloc((size_t)ns + 1, sizeof(int));
+    ch = (int *)jamfe__calloc(3 * (size_t)ns + 1, sizeof(int));
+    wk = (double *)jamfe__calloc(4 * (size_t)nn, sizeof(double));
+    u2 = (double *)jamfe__calloc(6 * (size_t)nn, sizeof(double));
+    x2 = (double *)jamfe__calloc(7 * (size_t)ns + 1, sizeof(double));
+    if (!pi || !slave_of || !fmap || !T || !nstart || !nlist || !ci || !ch || !wk || !u2 || !x2) goto done;
+    for (i = 0; i < nn; i++)
+        for (k = 0; k < 3; k++) {
+            if (me->X[3 * i + k] < lo[k]) lo[k] = me->X[3 * i + k];
+            if (me->X[3 * i + k] > hi[k]) hi[k] = me->X[3 * i + k];
+        }
+    for (k = 0; k < 3; k++) c[k] = 0.5 * (lo[k] + hi[k]);
+    for (i = 0; i < nn; i++) pi[i] = -1;
+    if (!jamfe__mirror_points(me->X, nn, a, c, m->A, Ai, 1e-6 * m->lchar, wk, pi)) goto done;
+    for (i = 0; i < nn; i++)
+        if (pi[i] < 0) goto done;
+    /* facets: node -> facets incidence, then the facet with the mirrored corners */
+    for (f = 0; f < nf; f++)
+        for (k = 0; k < 4; k++) nstart[m->facet[4 * f + k] + 1]++;
+    for (i = 0; i < nn; i++) nstart[i + 1] += nstart[i];
+    for (i = 0; i < nn; i++) slave_of[i] = nstart[i]; /* (fill cursor) */
+    for (f = 0; f < nf; f++)
+        for (k = 0; k < 4; k++) nlist[slave_of[m->facet[4 * f + k]]++] = f;
+    for (f = 0; f < nf; f++) {
+        int n0 = pi[m->facet[4 * f]], q, t;
+        fmap[f] = -1;
+        for (q = nstart[n0]; q < nstart[n0 + 1] && fmap[f] < 0; q++) {
+            int g = nlist[q], corner[4], all = 1;
+            for (k = 0; k < 4 && all; k++) { /* corner k of f goes to corner corner[k] of g */
+                int j;
+                corner[k] = -1;
+                for (j = 0; j < 4; j++)
+                    if (m->facet[4 * g + j] == pi[m->facet[4 * f + k]]) corner[k] = j;
+                all = corner[k] >= 0;
+            }
+            if (!all) continue;
+            for (t = 0; t < 8 && fmap[f] < 0; t++) { /* the square's symmetry xi' = T xi that maps them */
+                int swap = t & 1, s0 = t & 2 ? -1 : 1, s1 = t & 4 ? -1 : 1, fits = 1;
+                for (k = 0; k < 4; k++) {
+                    double x0 = swap ? qc[k][1] : qc[k][0], x1 = swap ? qc[k][0] : qc[k][1];
+                    fits &= s0 * x0 == qc[corner[k]][0] && s1 * x1 == qc[corner[k]][1];
+                }
+                if (fits) {
+                    fmap[f] = g;
+                    T[f] = t;
+                }
+            }
+        }
+        if (fmap[f] < 0) goto done;
+    }
+    for (i = 0; i < nn; i++) slave_of[i] = -1;
+    for (k = 0; k < ns; k++) slave_of[m->slave[k]] = k;
+    for (k = 0; k < ns; k++)
+        if ((ci[k] = slave_of[pi[m->slave[k]]]) < 0) goto done;
+    /* the new state: displacements and forces at the mirrored nodes */
+    for (i = 0; i < nn; i++) {
+        double un[3];
+        jamfe_node_u(m, s, i, un);
+        for (k = 0; k < 3; k++) {
+            u2[3 * pi[i] + k] = (k == a ? -1 : 1) * un[k];
+            u2[3 * (size_t)nn + 3 * pi[i] + k] = (k == a ? -1 : 1) * s->f[3 * i + k];
+        }
+    }
+    for (k = 0; k < ns; k++) { /* the friction history of slave k goes to slave ci[k] */
+        int f0 = s->c_facet[k], j = ci[k], q;
+        double *o = x2 + 7 * (size_t)j;
+        ch[3 * j] = -1;
+        ch[3 * j + 1] = s->c_img[k];
+        if (f0 >= 0) {
+            int t = T[f0], sh[3], sh2[3];
+            double x0 = s->c_xi[2 * k], x1 = s->c_xi[2 * k + 1];
+            sh[0] = s->c_img[k] % 3 - 1;
+            sh[1] = (s->c_img[k] / 3) % 3 - 1;
+            sh[2] = s->c_img[k] / 9 - 1;
+            for (q = 0; q < 3; q++) {
+                sh2[q] = (int)(N[3 * q] * sh[0] + N[3 * q + 1] * sh[1] + N[3 * q + 2] * sh[2]);
+                if (sh2[q] < -1 || sh2[q] > 1) goto done;
+            }
+            ch[3 * j] = fmap[f0];
+            ch[3 * j + 1] = (sh2[0] + 1) + 3 * (sh2[1] + 1) + 9 * (sh2[2] + 1);
+            o[0] = (t & 2 ? -1 : 1) * (t & 1 ? x1 : x0);
+            o[1] = (t & 4 ? -1 : 1) * (t & 1 ? x0 : x1);
+        }
+        ch[3 * j + 2] = s->c_stat[k];
+        o[2] = s->c_tN[k];
+        for (q = 0; q < 4; q++) o[3 + q] = (q == a ? -1 : 1) * s->c_lam[4 * k + q];
+    }
+    /* every map is exact: write it */
+    memcpy(s->u, u2, sizeof(double) * 3 * (size_t)nn);
+    memcpy(s->f, u2 + 3 * (size_t)nn, sizeof(double) * 3 * (size_t)nn);
+    for (k = 0; k < 9; k++) {
+        int sg = jamfe__mirror_sign(1 << a, k);
+        s->H[k] *= sg;
+        s->P[k] *= sg;
+        s->Fh[k] *= sg;
+        s->sC[k] *= sg;
+    }
+    for (k = 0; k < ns; k++) {
+        const double *o = x2 + 7 * (size_t)k;
+        s->c_facet[k] = ch[3 * k];
+        s->c_img[k] = ch[3 * k + 1];
+        s->c_stat[k] = ch[3 * k + 2];
+        s->c_xi[2 * k] = o[0];
+        s->c_xi[2 * k + 1] = o[1];
+        s->c_tN[k] = o[2];
+        for (i = 0; i < 4; i++) s->c_lam[4 * k + i] = o[3 + i];
+    }
+    ok = 1;
+done:
+    JAMFE_FREE(pi);
+    JAMFE_FREE(slave_of);
+    JAMFE_FREE(fmap);
+    JAMFE_FREE(T);
+    JAMFE_FREE(nstart);
+    JAMFE_FREE(nlist);
+    JAMFE_FREE(ci);
+    JAMFE_FREE(ch);
+    JAMFE_FREE(wk);
+    JAMFE_FREE(u2);
+    JAMFE_FREE(x2);
+    return ok;
+}
+
+/* Step C's branch (section "Mirror-image branches"): where the Step C
+   state broke a mirror symmetry of the cell (its F^h, then its s^C, has an
+   odd component above the tolerance), the state is replaced by its mirror
+   image if that makes the first such component positive, so that every
+   mode starts from the same state whichever branch rounding took. Returns
+   the reflections applied (bit a), or -1 if one was wanted but its maps
+   are not exact (the state is then left as computed). */
+static int jamfe__stepc_branch(jamfe_model *m, jamfe_state *s)
+{
+    jamfe__branch b;
+    int axes = jamfe__mirror_axes(m), g, a, h, k, fl, done = 0;
+    double scale = 0;
+    memset(&b, 0, sizeof b);
+    for (g = 0; g < 8; g++)
+        if ((g & axes) == g) b.group[b.n++] = g;
+    for (k = 0; k < 9; k++)
+        if (fabs(s->sC[k]) > scale) scale = fabs(s->sC[k]);
+    jamfe__branch_decide(&b, s->Fh, 1.0, &h, &k, &fl);
+    jamfe__branch_decide(&b, s->sC, scale, &h, &k, &fl);
+    for (a = 0; a < 3; a++)
+        if (b.applied >> a & 1) {
+            if (!jamfe__mirror_state(m, s, a)) return -1;
+            done |= 1 << a;
+        }
+    return done;
+}
+
 JAMFE_API int jamfe_mirror_axes(const jamfe_model *m) { return m->work ? jamfe__mirror_axes(m) : 0; }
+
+JAMFE_API jamfe_result jamfe_state_mirror(jamfe_model *m, jamfe_state *s, int axis)
+{
+    if (axis < 0 || axis > 2 || !(jamfe_mirror_axes(m) >> axis & 1))
+        return jamfe__fail(m, JAMFE_ERR_ARG, "mirror: the cell is not its own image under axis %d -> -%d", axis, axis);
+    if (!jamfe__mirror_state(m, s, axis))
+        return jamfe__fail(m, JAMFE_ERR_ARG, "mirror: a node, slave or facet has no exact mirror image");
+    return JAMFE_OK;
+}
 
 JAMFE_API jamfe_result jamfe_run_mode(jamfe_model *m, const jamfe_state *C, int mode,
                                       double strain, int points, const jamfe_solver_opts *opts,

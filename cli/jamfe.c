@@ -566,13 +566,24 @@ static void metadata(FILE *f, const options *o, const jamfe_model *m, const jamf
     for (i = 0; i < 9; i++) num(f, " ", C->sC[i]);
     if (o->restart) fprintf(f, "\n# stepC read from %s\n", o->restart);
     else fprintf(f, "\n# stepC increments %d iterations %d\n", stc->increments, stc->iterations);
+    if (C->mirror) {
+        static const char *const ax[3] = {"x", "y", "z"};
+        fprintf(f, "# stepC branch: ");
+        if (C->mirror < 0) fprintf(f, "the state broke a mirror symmetry and could not be reflected to the rule's branch\n");
+        else {
+            fprintf(f, "the state broke a mirror symmetry: Fh and sC above are the computed state's image under");
+            for (i = 0; i < 3; i++)
+                if (C->mirror >> i & 1) fprintf(f, " %s -> -%s", ax[i], ax[i]);
+            fprintf(f, " (the branch rule)\n");
+        }
+    }
     if (jamfe_mirror_axes(m)) {
         static const char *const ax[3] = {"x", "y", "z"};
         fprintf(f, "# branch rule: the cell is its own mirror image under");
         for (i = 0; i < 3; i++)
             if (jamfe_mirror_axes(m) >> i & 1) fprintf(f, " %s -> -%s", ax[i], ax[i]);
         fprintf(f, "; where a path breaks such a symmetry, the rows report the mirror-image branch whose first odd"
-                   " component above 1e-7 max(|ds|, mu p) is positive (docs/theory.md 7.7)\n");
+                   " component above 1e-7 max(|ds|, mu p) is positive (Step C's: of F^h, then s^C) (docs/theory.md 7.7)\n");
     }
     fprintf(f, "mode,Fd,s_xx,s_xy,s_xz,s_yx,s_yy,s_yz,s_zx,s_zy,s_zz,increments,iterations\n");
     fflush(f);

@@ -6,7 +6,8 @@
    the cell's symmetries are found (and lost when a node moves), the rule
    decides, kept factors and full Newton report the same rows, the rows
    of a run whose computed state took the other branch are that state
-   reflected, and xx and yy then agree with x and y swapped (issue 17). */
+   reflected, and xx and yy then agree with x and y swapped (issue 17);
+   and the Step C state reflected (stepc_mirror below). */
 #include <string.h>
 #include "harness.h"
 
@@ -56,6 +57,80 @@ static jamfe_result square_comp(int mode, int newton, run *out, double last[9])
     jamfe_state_free(&C);
     jamfe_model_free(&m);
     return r;
+}
+
+static double row_diff(const double a[9], const double b[9], int swap);
+static run ra, rb;
+static int on_point_raw(void *user, const jamfe_point *pt) /* the computed state's rows */
+{
+    run *r = (run *)user;
+    int c, a;
+    if (r->n >= NPT) return 1;
+    for (c = 0; c < 9; c++) {
+        int sg = 1;
+        for (a = 0; a < 3; a++)
+            if ((pt->mirror >> a & 1) && ((c / 3 == a) != (c % 3 == a))) sg = -sg;
+        r->ds[r->n][c] = sg * pt->ds[c];
+    }
+    r->n++;
+    return 0;
+}
+
+/* The Step C state of staggered R = t breaks y -> -y (F^h_xy = +-3.9e-7,
+   the sign from rounding): jamfe_pressurise reports the branch with
+   F^h_xy > 0, and jamfe_state_mirror gives the other. Checked: the mirror
+   of a state twice is the state; the other branch's Step D rows in xz
+   (even under y) are the mirror image of this branch's, to the
+   Newton tolerance, so the reflected state is an equilibrium of the cell. */
+static void stepc_mirror(void)
+{
+    jamfe_solver_opts so = {0};
+    jamfe_model m;
+    jamfe_state C, D, W;
+    int anchor, k, c, i;
+    double d2 = 0, un = 0, worst = 0;
+    if (th_paper_rve(&m, JAMFE_RVE_STAGGERED, 1.0, 4, JAMFE_FRICTION_PENALTY, 0, NULL, &anchor) != JAMFE_OK) return;
+    jamfe_state_init(&C, &m);
+    jamfe_state_init(&D, &m);
+    jamfe_state_init(&W, &m);
+    if (jamfe_pressurise(&m, &C, 101e3, anchor, &so, NULL) == JAMFE_OK) {
+        th_check(C.Fh[1] > 1e-7 && (C.mirror == 0 || C.mirror == 2),
+                 "branch: staggered R = t: Step C reports the branch with F^h_xy > 0",
+                 "F^h_xy = %.4g (%s)", C.Fh[1], C.mirror ? "the computed state reflected by y -> -y" : "as computed");
+        jamfe_state_copy(&D, &C);
+        k = jamfe_state_mirror(&m, &D, 1);
+        th_check(k == JAMFE_OK && D.Fh[1] < -1e-7, "branch: ... jamfe_state_mirror gives the other", "F^h_xy = %.4g",
+                 D.Fh[1]);
+        jamfe_state_copy(&W, &D);
+        jamfe_state_mirror(&m, &W, 1);
+        for (i = 0; i < C.n_nodes; i++) {
+            double a[3], b[3];
+            jamfe_node_u(&m, &W, i, a);
+            jamfe_node_u(&m, &C, i, b);
+            for (k = 0; k < 3; k++) {
+                d2 = fmax(d2, fabs(a[k] - b[k]));
+                un = fmax(un, fabs(b[k]));
+            }
+        }
+        th_le("branch: ... and mirrored twice, the state itself (max |u'' - u| / max |u|)", d2 / un, 1e-14);
+        ra.n = rb.n = 0;
+        jamfe_run_mode(&m, &C, 2, 0.002, 4, &so, on_point_raw, &ra, &W);
+        jamfe_run_mode(&m, &D, 2, 0.002, 4, &so, on_point_raw, &rb, &W);
+        for (k = 0; k < 4 && k < ra.n && k < rb.n; k++)
+            for (c = 0; c < 9; c++) {
+                double mir[9];
+                int j;
+                for (j = 0; j < 9; j++) mir[j] = ((j / 3 == 1) != (j % 3 == 1) ? -1 : 1) * rb.ds[k][j];
+                worst = fmax(worst, row_diff(ra.ds[k], mir, 0));
+            }
+        th_check(ra.n == 4 && rb.n == 4 && worst <= 1e-8,
+                 "branch: ... xz from either branch: rows mirror images of each other (|ds - R ds'| / max(|ds|, mu p))",
+                 "%.3g (%d and %d rows; tolerance 1e-8)", worst, ra.n, rb.n);
+    }
+    jamfe_state_free(&W);
+    jamfe_state_free(&D);
+    jamfe_state_free(&C);
+    jamfe_model_free(&m);
 }
 
 /* max |a - b| / max(|a|, mu p) over a row, b with x and y swapped if swap */
@@ -127,4 +202,5 @@ void test_branch(void)
     worst = 0;
     for (k = 0; k < NPT; k++) worst = fmax(worst, row_diff(rk.ds[k], ry.ds[k], 1));
     th_le("branch: ... and equal the xx rows with x and y swapped (the cell's x <-> y symmetry)", worst, 1e-6);
+    stepc_mirror();
 }
