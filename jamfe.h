@@ -629,6 +629,10 @@ typedef int (*jamfe_point_fn)(void *user, const jamfe_point *pt);
    nodes, elements) maps onto itself under x_a -> -x_a (0: none, or not a
    periodic cell). */
 JAMFE_API int jamfe_mirror_axes(const jamfe_model *m);
+/* Of those, the symmetries the discrete problem has at the Step C state C
+   (its mirror image carries its mirrored stress: not so at the corners of
+   square fibres); the branch rule uses these. */
+JAMFE_API int jamfe_mirror_verified(jamfe_model *m, const jamfe_state *C);
 /* Replace s by its mirror image under x_axis -> -x_axis (axis 0, 1, 2), an
    equilibrium of the same cell: the other branch where s broke that
    symmetry (JAMFE_ERR_ARG when the cell has no such symmetry). */
@@ -4030,9 +4034,8 @@ static int jamfe__mirror_points(const double *P, int n, int a, const double c[3]
                     len += x * x;
                 }
                 if (len > tol * tol) continue;
-                if (!shifted) found = r;
-                else if (match && match[i] != -2) match[i] = -2; /* keep looking for the point itself */
-                else if (!match) found = r;
+                if (!shifted || !match) found = r;
+                else match[i] = -2; /* its image modulo the lattice only: keep looking for the point itself */
             }
         }
         if (found < 0 && !(match && match[i] == -2)) return 0;
@@ -4142,9 +4145,11 @@ static void jamfe__branch_decide(jamfe__branch *b, const double v0[9], double sc
 
 /* The reflections of the cell that keep the mode's component; a Step C
    state that already broke one of them (F^h, then s^C) is settled first. */
-static void jamfe__branch_begin(const jamfe_model *m, const jamfe_state *C, int mode, jamfe__branch *b)
+static int jamfe__mirror_verified(jamfe_model *m, const jamfe_state *C);
+
+static void jamfe__branch_begin(jamfe_model *m, const jamfe_state *C, int mode, jamfe__branch *b)
 {
-    int axes = jamfe__mirror_axes(m), a, g, c, h, k, f;
+    int axes = jamfe__mirror_verified(m, C), a, g, c, h, k, f;
     double scale = 0;
     memset(b, 0, sizeof *b);
     for (a = 0; a < 3; a++)
@@ -4350,6 +4355,35 @@ done:
     return ok;
 }
 
+/* The cell's mirror symmetries that the discrete problem has at the Step
+   C state C: the mirror image of C, its contacts searched afresh, carries
+   the mirrored stress of C (to JAMFE__MIRROR_EQ x max|s^C|). The geometry
+   can be symmetric while the contact is not: on square fibres (R = 0) the
+   image's forces differ at the fibres' corners, its stress by 4 % of p
+   (the corner slaves' choice of facet is not mirror-symmetric), and the
+   rule is not applied. */
+#define JAMFE__MIRROR_EQ 1e-6
+static int jamfe__mirror_verified(jamfe_model *m, const jamfe_state *C)
+{
+    int axes = jamfe__mirror_axes(m), ok = 0, a, k;
+    double scale = 0, P[9];
+    jamfe_state D;
+    if (!axes || jamfe_state_init(&D, m) != JAMFE_OK) return 0;
+    for (k = 0; k < 9; k++)
+        if (fabs(C->sC[k]) > scale) scale = fabs(C->sC[k]);
+    for (a = 0; a < 3; a++) {
+        double d = 0;
+        if (!(axes >> a & 1) || jamfe_state_copy(&D, C) != JAMFE_OK || !jamfe__mirror_state(m, &D, a)) continue;
+        jamfe__contact_reset_hints(m);
+        if (jamfe_homogenised_stress(m, &D, P) != JAMFE_OK) continue;
+        for (k = 0; k < 9; k++) d = fmax(d, fabs(P[k] - jamfe__mirror_sign(1 << a, k) * C->sC[k]));
+        if (d <= JAMFE__MIRROR_EQ * scale) ok |= 1 << a;
+    }
+    jamfe__contact_reset_hints(m);
+    jamfe_state_free(&D);
+    return ok;
+}
+
 /* Step C's branch (section "Mirror-image branches"): where the Step C
    state broke a mirror symmetry of the cell (its F^h, then its s^C, has an
    odd component above the tolerance), the state is replaced by its mirror
@@ -4360,7 +4394,7 @@ done:
 static int jamfe__stepc_branch(jamfe_model *m, jamfe_state *s)
 {
     jamfe__branch b;
-    int axes = jamfe__mirror_axes(m), g, a, h, k, fl, done = 0;
+    int axes = jamfe__mirror_verified(m, s), g, a, h, k, fl, done = 0;
     double scale = 0;
     memset(&b, 0, sizeof b);
     for (g = 0; g < 8; g++)
@@ -4378,6 +4412,11 @@ static int jamfe__stepc_branch(jamfe_model *m, jamfe_state *s)
 }
 
 JAMFE_API int jamfe_mirror_axes(const jamfe_model *m) { return m->work ? jamfe__mirror_axes(m) : 0; }
+
+JAMFE_API int jamfe_mirror_verified(jamfe_model *m, const jamfe_state *C)
+{
+    return m->work && C->n_slaves == m->n_slaves ? jamfe__mirror_verified(m, C) : 0;
+}
 
 JAMFE_API jamfe_result jamfe_state_mirror(jamfe_model *m, jamfe_state *s, int axis)
 {

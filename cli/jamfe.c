@@ -514,7 +514,7 @@ static void meta_options(FILE *f, const options *o, int meta)
     }
 }
 
-static void metadata(FILE *f, const options *o, const jamfe_model *m, const jamfe_state *C, int argc, char **argv,
+static void metadata(FILE *f, const options *o, jamfe_model *m, const jamfe_state *C, int argc, char **argv,
                      const jamfe_solver_stats *stc)
 {
     int i;
@@ -579,11 +579,24 @@ static void metadata(FILE *f, const options *o, const jamfe_model *m, const jamf
     }
     if (jamfe_mirror_axes(m)) {
         static const char *const ax[3] = {"x", "y", "z"};
-        fprintf(f, "# branch rule: the cell is its own mirror image under");
+        int geo = jamfe_mirror_axes(m), ok = jamfe_mirror_verified(m, C);
+        fprintf(f, "# branch rule: the cell's geometry is its own mirror image under");
         for (i = 0; i < 3; i++)
-            if (jamfe_mirror_axes(m) >> i & 1) fprintf(f, " %s -> -%s", ax[i], ax[i]);
-        fprintf(f, "; where a path breaks such a symmetry, the rows report the mirror-image branch whose first odd"
-                   " component above 1e-7 max(|ds|, mu p) is positive (Step C's: of F^h, then s^C) (docs/theory.md 7.7)\n");
+            if (geo >> i & 1) fprintf(f, " %s -> -%s", ax[i], ax[i]);
+        if (!ok)
+            fprintf(f, "; its contact at the Step C state is not (at the square fibres' corners): no rule"
+                       " (docs/theory.md 7.7)\n");
+        else {
+            if (ok != geo) {
+                fprintf(f, "; its contact at the Step C state under");
+                for (i = 0; i < 3; i++)
+                    if (ok >> i & 1) fprintf(f, " %s -> -%s", ax[i], ax[i]);
+                fprintf(f, " only");
+            }
+            fprintf(f, "; where a path breaks such a symmetry, the rows report the mirror-image branch whose first"
+                       " odd component above 1e-7 max(|ds|, mu p) is positive (Step C's: of F^h, then s^C)"
+                       " (docs/theory.md 7.7)\n");
+        }
     }
     fprintf(f, "mode,Fd,s_xx,s_xy,s_xz,s_yx,s_yy,s_yz,s_zx,s_zy,s_zz,increments,iterations\n");
     fflush(f);

@@ -169,6 +169,25 @@ void test_branch(void)
              "mirror axes %d (6 expected)", ok ? jamfe_mirror_axes(&m) : -1);
     jamfe_model_free(&m);
     jamfe_mesh_free(&me);
+    {   /* the discrete problem's symmetry at the Step C state: square R = t/2
+           has all three; square R = 0 none, its corners' contact is not
+           mirror-symmetric (theory 7.7) */
+        static const double Rs[2] = {0.5, 0.0};
+        static const int want[2] = {7, 0};
+        for (k = 0; k < 2; k++) {
+            jamfe_solver_opts so = {0};
+            jamfe_state C;
+            int anchor, v = -1;
+            if (th_paper_rve(&m, JAMFE_RVE_SQUARE, Rs[k], 2, JAMFE_FRICTION_PENALTY, 0, NULL, &anchor) != JAMFE_OK) continue;
+            jamfe_state_init(&C, &m);
+            if (jamfe_pressurise(&m, &C, 101e3, anchor, &so, NULL) == JAMFE_OK) v = jamfe_mirror_verified(&m, &C);
+            snprintf(name, sizeof name, "branch: square R = %g t, mesh 2: the symmetries the contact has at Step C", Rs[k]);
+            th_check(v == want[k] && jamfe_mirror_axes(&m) == 7, name, "%d of the geometry's %d (%d expected)", v,
+                     jamfe_mirror_axes(&m), want[k]);
+            jamfe_state_free(&C);
+            jamfe_model_free(&m);
+        }
+    }
     if (th_quick) return; /* (valgrind: three runs of the square cell at mesh 4) */
     r1 = square_comp(0, JAMFE_NEWTON_KEEP, &rk, lastk);
     r2 = square_comp(0, JAMFE_NEWTON_FULL, &rf, lastf);
