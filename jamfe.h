@@ -2144,6 +2144,8 @@ typedef struct jamfe__work {
                             JAMFE__NEAR f_ref (-1: never): its effort for the increment control */
     double sparse_flops; /* AUTO: flops of the last sparse factorisation (0: none yet) */
     int mirror;          /* the cell's mirror symmetries (bit a: x_a -> -x_a; -1: not yet known; S11) */
+    int mirror_ok;       /* those the contact has at the Step C state keyed by mirror_key (-1: none yet) */
+    double mirror_key[18]; /* that state's F^h and s^C */
     int *eq;          /* [3*n_nodes] equation of a free independent component, else -1 */
     int heq[9];       /* border index of a free component of H, else -1 */
     jamfe_linsys ls;
@@ -2254,7 +2256,7 @@ JAMFE_API jamfe_result jamfe_model_init(jamfe_model *m, const jamfe_mesh *mesh,
     w->v = (double *)jamfe__calloc(3 * nn, sizeof(double));
     if (!w->eq || !w->fint || !w->dup || !w->ubak || !w->v) goto oom;
     w->dirty = 1;
-    w->mirror = -1;
+    w->mirror = w->mirror_ok = -1;
     /* reference volume and characteristic length */
     for (e = 0; e < mesh->n_hex; e++) {
         double Xe[24], ue[24] = {0}, re[24];
@@ -3735,7 +3737,7 @@ JAMFE_API jamfe_result jamfe_periodic(jamfe_model *m, const double A[9], double 
     memcpy(m->A, A, sizeof m->A);
     m->V0 = fabs(det);
     m->periodic = 1;
-    ((jamfe__work *)m->work)->mirror = -1;
+    ((jamfe__work *)m->work)->mirror = ((jamfe__work *)m->work)->mirror_ok = -1;
     if (jamfe__surfaces(m, xi, lo, ftol) != JAMFE_OK) r = jamfe__fail(m, JAMFE_ERR_ALLOC, "out of memory");
     ((jamfe__work *)m->work)->dirty = 1;
 done:
@@ -4044,6 +4046,32 @@ static int jamfe__mirror_points(const double *P, int n, int a, const double c[3]
     return 1;
 }
 
+/* The frame of the reflection x_a -> -x_a: the centre c of the nodes'
+   box, A^-1 and N = A^-1 R A, the map of image shifts in lattice
+   coordinates. Returns 0 when the lattice does not map onto itself (N not
+   integer) or the cell is not periodic. */
+static int jamfe__mirror_frame(const jamfe_model *m, int a, double c[3], double Ai[9], double N[9])
+{
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL}, det = jamfe__det3(m->A);
+    int i, j, k, ok = 1;
+    if (!m->periodic || !(fabs(det) > 0) || m->mesh.n_nodes == 0) return 0;
+    jamfe__inv3(m->A, det, Ai);
+    for (i = 0; i < m->mesh.n_nodes; i++)
+        for (k = 0; k < 3; k++) {
+            if (m->mesh.X[3 * i + k] < lo[k]) lo[k] = m->mesh.X[3 * i + k];
+            if (m->mesh.X[3 * i + k] > hi[k]) hi[k] = m->mesh.X[3 * i + k];
+        }
+    for (k = 0; k < 3; k++) c[k] = 0.5 * (lo[k] + hi[k]);
+    for (i = 0; i < 3; i++) /* R = diag(1, .., -1 (at a), .., 1) */
+        for (k = 0; k < 3; k++) {
+            double x = 0;
+            for (j = 0; j < 3; j++) x += Ai[3 * i + j] * (j == a ? -1.0 : 1.0) * m->A[3 * j + k];
+            N[3 * i + k] = floor(x + 0.5);
+            ok &= fabs(x - N[3 * i + k]) < 1e-9;
+        }
+    return ok;
+}
+
 /* The cell's mirror symmetries, bit a for x_a -> -x_a: the lattice maps
    onto itself (A^-1 R A integer), and so do the nodes and the element
    centroids, to 1e-6 of the element length (computed once per model). */
@@ -4052,13 +4080,11 @@ static int jamfe__mirror_axes(const jamfe_model *m)
     jamfe__work *w = (jamfe__work *)m->work;
     const jamfe_mesh *me = &m->mesh;
     int nn = me->n_nodes, ne = me->n_hex, n = nn > ne ? nn : ne, a, i, k, e;
-    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL}, c[3], Ai[9], det;
+    double c[3], Ai[9], N[9];
     double *f, *cen, tol = 1e-6 * m->lchar;
     if (w->mirror >= 0) return w->mirror;
     w->mirror = 0;
-    det = jamfe__det3(m->A);
-    if (!m->periodic || !(fabs(det) > 0) || nn == 0) return 0;
-    jamfe__inv3(m->A, det, Ai);
+    if (!m->periodic || nn == 0) return 0;
     f = (double *)jamfe__calloc(4 * (size_t)n, sizeof(double));
     cen = (double *)jamfe__calloc(3 * (size_t)(ne > 0 ? ne : 1), sizeof(double));
     if (!f || !cen) {
@@ -4067,25 +4093,11 @@ static int jamfe__mirror_axes(const jamfe_model *m)
         w->mirror = -1;
         return 0;
     }
-    for (i = 0; i < nn; i++)
-        for (k = 0; k < 3; k++) {
-            if (me->X[3 * i + k] < lo[k]) lo[k] = me->X[3 * i + k];
-            if (me->X[3 * i + k] > hi[k]) hi[k] = me->X[3 * i + k];
-        }
-    for (k = 0; k < 3; k++) c[k] = 0.5 * (lo[k] + hi[k]);
     for (e = 0; e < ne; e++)
         for (i = 0; i < 8; i++)
             for (k = 0; k < 3; k++) cen[3 * e + k] += 0.125 * me->X[3 * me->hex[8 * e + i] + k];
     for (a = 0; a < 3; a++) {
-        int ok = 1;
-        for (i = 0; i < 3 && ok; i++) /* N = A^-1 R A, R = diag(1, .., -1 (at a), .., 1) */
-            for (k = 0; k < 3 && ok; k++) {
-                double x = 0;
-                int j;
-                for (j = 0; j < 3; j++) x += Ai[3 * i + j] * (j == a ? -1.0 : 1.0) * m->A[3 * j + k];
-                ok = fabs(x - floor(x + 0.5)) < 1e-9;
-            }
-        if (ok && jamfe__mirror_points(me->X, nn, a, c, m->A, Ai, tol, f, NULL) &&
+        if (jamfe__mirror_frame(m, a, c, Ai, N) && jamfe__mirror_points(me->X, nn, a, c, m->A, Ai, tol, f, NULL) &&
             jamfe__mirror_points(cen, ne, a, c, m->A, Ai, tol, f, NULL))
             w->mirror |= 1 << a;
     }
@@ -4143,17 +4155,18 @@ static void jamfe__branch_decide(jamfe__branch *b, const double v0[9], double sc
     }
 }
 
-/* The reflections of the cell that keep the mode's component; a Step C
-   state that already broke one of them (F^h, then s^C) is settled first. */
 static int jamfe__mirror_verified(jamfe_model *m, const jamfe_state *C);
 
+/* The reflections of the cell that keep the mode's component (mode < 0:
+   every one, for Step C itself); a Step C state that already broke one of
+   them (F^h, then s^C) is settled first. */
 static void jamfe__branch_begin(jamfe_model *m, const jamfe_state *C, int mode, jamfe__branch *b)
 {
     int axes = jamfe__mirror_verified(m, C), a, g, c, h, k, f;
     double scale = 0;
     memset(b, 0, sizeof *b);
     for (a = 0; a < 3; a++)
-        if ((mode / 3 == a) != (mode % 3 == a)) axes &= ~(1 << a);
+        if (mode >= 0 && jamfe__mirror_sign(1 << a, mode) < 0) axes &= ~(1 << a);
     for (g = 0; g < 8; g++)
         if ((g & axes) == g) b->group[b->n++] = g;
     for (c = 0; c < 9; c++)
@@ -4215,17 +4228,8 @@ static int jamfe__mirror_state(const jamfe_model *m, jamfe_state *s, int a)
     const double(*qc)[2] = jamfe__quad_corner;
     int nn = me->n_nodes, ns = m->n_slaves, nf = m->n_facets, i, k, f, ok = 0;
     int *pi = NULL, *slave_of = NULL, *fmap = NULL, *T = NULL, *nstart = NULL, *nlist = NULL, *ci = NULL, *ch = NULL;
-    double *wk = NULL, *u2 = NULL, *x2 = NULL, lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-    double c[3], Ai[9], det = jamfe__det3(m->A), N[9];
-    if (!m->periodic || !(fabs(det) > 0) || nn == 0) return 0;
-    jamfe__inv3(m->A, det, Ai);
-    for (i = 0; i < 3; i++) /* N = A^-1 R A: how the image shifts (lattice coordinates) map */
-        for (k = 0; k < 3; k++) {
-            int j;
-            N[3 * i + k] = 0;
-            for (j = 0; j < 3; j++) N[3 * i + k] += Ai[3 * i + j] * (j == a ? -1.0 : 1.0) * m->A[3 * j + k];
-            N[3 * i + k] = floor(N[3 * i + k] + 0.5);
-        }
+    double *wk = NULL, *u2 = NULL, *x2 = NULL, c[3], Ai[9], N[9];
+    if (!jamfe__mirror_frame(m, a, c, Ai, N)) return 0;
     pi = (int *)jamfe__calloc((size_t)nn, sizeof(int));
     slave_of = (int *)jamfe__calloc((size_t)nn, sizeof(int));
     fmap = (int *)jamfe__calloc((size_t)nf + 1, sizeof(int));
@@ -4238,12 +4242,6 @@ static int jamfe__mirror_state(const jamfe_model *m, jamfe_state *s, int a)
     u2 = (double *)jamfe__calloc(6 * (size_t)nn, sizeof(double));
     x2 = (double *)jamfe__calloc(7 * (size_t)ns + 1, sizeof(double));
     if (!pi || !slave_of || !fmap || !T || !nstart || !nlist || !ci || !ch || !wk || !u2 || !x2) goto done;
-    for (i = 0; i < nn; i++)
-        for (k = 0; k < 3; k++) {
-            if (me->X[3 * i + k] < lo[k]) lo[k] = me->X[3 * i + k];
-            if (me->X[3 * i + k] > hi[k]) hi[k] = me->X[3 * i + k];
-        }
-    for (k = 0; k < 3; k++) c[k] = 0.5 * (lo[k] + hi[k]);
     for (i = 0; i < nn; i++) pi[i] = -1;
     if (!jamfe__mirror_points(me->X, nn, a, c, m->A, Ai, 1e-6 * m->lchar, wk, pi)) goto done;
     for (i = 0; i < nn; i++)
@@ -4365,9 +4363,16 @@ done:
 #define JAMFE__MIRROR_EQ 1e-6
 static int jamfe__mirror_verified(jamfe_model *m, const jamfe_state *C)
 {
+    jamfe__work *w = (jamfe__work *)m->work;
     int axes = jamfe__mirror_axes(m), ok = 0, a, k;
-    double scale = 0, P[9];
+    double scale = 0, P[9], key[18];
     jamfe_state D;
+    /* Step C, the CLI's metadata and every mode ask about the same state:
+       measured once (the state is known by its F^h and s^C) */
+    memcpy(key, C->Fh, sizeof C->Fh);
+    memcpy(key + 9, C->sC, sizeof C->sC);
+    for (k = 0; k < 18 && w->mirror_ok >= 0 && key[k] == w->mirror_key[k]; k++) continue;
+    if (w->mirror_ok >= 0 && k == 18) return w->mirror_ok;
     if (!axes || jamfe_state_init(&D, m) != JAMFE_OK) return 0;
     for (k = 0; k < 9; k++)
         if (fabs(C->sC[k]) > scale) scale = fabs(C->sC[k]);
@@ -4381,6 +4386,8 @@ static int jamfe__mirror_verified(jamfe_model *m, const jamfe_state *C)
     }
     jamfe__contact_reset_hints(m);
     jamfe_state_free(&D);
+    memcpy(w->mirror_key, key, sizeof key);
+    w->mirror_ok = ok;
     return ok;
 }
 
@@ -4394,15 +4401,8 @@ static int jamfe__mirror_verified(jamfe_model *m, const jamfe_state *C)
 static int jamfe__stepc_branch(jamfe_model *m, jamfe_state *s)
 {
     jamfe__branch b;
-    int axes = jamfe__mirror_verified(m, s), g, a, h, k, fl, done = 0;
-    double scale = 0;
-    memset(&b, 0, sizeof b);
-    for (g = 0; g < 8; g++)
-        if ((g & axes) == g) b.group[b.n++] = g;
-    for (k = 0; k < 9; k++)
-        if (fabs(s->sC[k]) > scale) scale = fabs(s->sC[k]);
-    jamfe__branch_decide(&b, s->Fh, 1.0, &h, &k, &fl);
-    jamfe__branch_decide(&b, s->sC, scale, &h, &k, &fl);
+    int a, done = 0;
+    jamfe__branch_begin(m, s, -1, &b);
     for (a = 0; a < 3; a++)
         if (b.applied >> a & 1) {
             if (!jamfe__mirror_state(m, s, a)) return -1;
