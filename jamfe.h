@@ -4213,6 +4213,8 @@ static void jamfe__branch_point(jamfe__branch *b, jamfe_point *pt)
     }
 }
 
+static int jamfe__facet_slave(const jamfe_model *m, int f, int corner);
+
 /* The state reflected by x_a -> -x_a through the centre of the nodes' box,
    in place: the mirror image of an equilibrium, an equilibrium of the
    same cell (up to rounding and the fibres' weak springs, which the next
@@ -4280,10 +4282,20 @@ static int jamfe__mirror_state(const jamfe_model *m, jamfe_state *s, int a)
         }
         if (fmap[f] < 0) goto done;
     }
-    for (i = 0; i < nn; i++) slave_of[i] = -1;
-    for (k = 0; k < ns; k++) slave_of[m->slave[k]] = k;
+    /* slaves: a node at a sharp edge has one slave per face, so slave k
+       goes to the slave of the mirrored node on the mirrored facets (every
+       facet of k must agree) */
+    for (k = 0; k < ns; k++) ci[k] = -1;
+    for (f = 0; f < nf; f++)
+        for (k = 0; k < 4; k++) {
+            int sl = jamfe__facet_slave(m, f, k), g = fmap[f], j, to = -1;
+            for (j = 0; j < 4; j++)
+                if (sl >= 0 && m->facet[4 * g + j] == pi[m->slave[sl]]) to = jamfe__facet_slave(m, g, j);
+            if (sl < 0 || to < 0 || (ci[sl] >= 0 && ci[sl] != to)) goto done;
+            ci[sl] = to;
+        }
     for (k = 0; k < ns; k++)
-        if ((ci[k] = slave_of[pi[m->slave[k]]]) < 0) goto done;
+        if (ci[k] < 0) goto done;
     /* the new state: displacements and forces at the mirrored nodes */
     for (i = 0; i < nn; i++) {
         double un[3];
@@ -5127,6 +5139,8 @@ struct jamfe__cwork {
                           away from the edge (reference); 0 elsewhere */
     double *tlen;      /* [n_slaves] at a sharp edge: its tributary strip's length along te */
     int *sbody;        /* [n_slaves] body of each slave */
+    int *root;         /* [n_nodes] the independent node of each node's periodic tie (itself if none):
+                          two facets with a common root meet at an edge or across a periodic seam */
     double *tT;        /* [4 n_slaves] tangential traction and elastic slip of the last assembly */
     int *fslave;       /* [4 n_facets] slave of each facet corner */
     /* smooth master patches (jamfe__contact_patches) */
@@ -5139,6 +5153,13 @@ struct jamfe__cwork {
     double *Ke;        /* [(3 JAMFE__NLMAX)^2] local contact tangent */
 };
 typedef struct jamfe__cwork jamfe__cwork;
+
+/* The slave at corner `corner` of facet f (-1 before jamfe_contact_setup). */
+static int jamfe__facet_slave(const jamfe_model *m, int f, int corner)
+{
+    const jamfe__cwork *c = m->work ? (const jamfe__cwork *)((const jamfe__work *)m->work)->contact : NULL;
+    return c && c->fslave ? c->fslave[4 * f + corner] : -1;
+}
 
 static void jamfe__cwork_free(struct jamfe__cwork *c)
 {
@@ -5156,6 +5177,7 @@ static void jamfe__cwork_free(struct jamfe__cwork *c)
     JAMFE_FREE(c->tN);
     JAMFE_FREE(c->ns);
     JAMFE_FREE(c->sbody);
+    JAMFE_FREE(c->root);
     JAMFE_FREE(c->tT);
     JAMFE_FREE(c->fslave);
     JAMFE_FREE(c->te);
@@ -5932,9 +5954,10 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     c->tN = (double *)jamfe__calloc((size_t)ns, sizeof(double));
     c->ns = (double *)jamfe__calloc(3 * (size_t)ns, sizeof(double));
     c->sbody = (int *)jamfe__calloc((size_t)ns, sizeof(int));
+    c->root = (int *)jamfe__calloc((size_t)m->mesh.n_nodes + 1, sizeof(int));
     c->tT = (double *)jamfe__calloc(4 * (size_t)ns, sizeof(double));
     c->Ke = (double *)jamfe__calloc(9 * JAMFE__NLMAX * JAMFE__NLMAX, sizeof(double));
-    if (!c->x || !c->u || !c->cur_f || !c->cur_i || !c->cur_xi || !c->cur_hold || !c->stat || !c->tN || !c->ns || !c->sbody || !c->tT || !c->Ke ||
+    if (!c->x || !c->u || !c->cur_f || !c->cur_i || !c->cur_xi || !c->cur_hold || !c->stat || !c->tN || !c->ns || !c->sbody || !c->root || !c->tT || !c->Ke ||
 
         jamfe__contact_patches(m, c, NULL) != JAMFE_OK) {
         jamfe__cwork_free(c);
@@ -5943,6 +5966,7 @@ JAMFE_API jamfe_result jamfe_contact_setup(jamfe_model *m, const jamfe_contact_o
     for (k = 0; k < ns; k++) c->cur_f[k] = -1;
     for (f = 0; f < m->n_facets; f++)
         for (k = 0; k < 4; k++) c->sbody[c->fslave[4 * f + k]] = m->facet_body[f];
+    for (k = 0; k < m->mesh.n_nodes; k++) c->root[k] = m->tie[3 * k]; /* (the periodic ties: no locks yet) */
     jamfe__cwork_free((jamfe__cwork *)w->contact);
     w->contact = c;
     w->dirty = 1;
@@ -6208,12 +6232,34 @@ static int jamfe__try_facet(const jamfe_model *m, const jamfe__cwork *c, const d
    facet of the previous iteration, hint_f >= 0) that still holds the point
    within 2 % of its size beyond its edges, the hint is kept: switching
    facets back and forth at an edge between Newton iterations (a kink of
-   the faceted surface) would make the iteration chatter. Returns 0 if none. */
+   the faceted surface) would make the iteration chatter. Two facets that
+   do not meet (no common node, periodic ties included) and are equally
+   near (to JAMFE__TIE h_contact) are a tie, which the lower facet x 27 +
+   image wins: a slave above the junction of two bodies (staggered R = 0:
+   the upper fibre's middle node over the closed gap between two lower
+   fibres) gives its force to one body or the other, and that choice left
+   to rounding gave each build its own Step C (s^C_xy = +251 or -456 Pa).
+   Facets that meet give the same point (at their common edge, or across
+   a periodic seam of one fibre: square R = t has its contact axes on the
+   seams), so there the nearer wins, as rounding has it: an order of their
+   indices would break the x <-> y symmetry by 1e-7 of the stress.
+   Returns 0 if none. */
+#define JAMFE__TIE 1e-9
+static int jamfe__facets_meet(const jamfe_model *m, const jamfe__cwork *c, int f, int g)
+{
+    int a, b;
+    for (a = 0; a < 4; a++)
+        for (b = 0; b < 4; b++)
+            if (c->root[m->facet[4 * f + a]] == c->root[m->facet[4 * g + b]]) return 1;
+    return 0;
+}
+
 static int jamfe__closest(jamfe_model *m, jamfe__cwork *c, const double F[9], int k, const double p[3],
                           double rad, int hint_f, int hint_i, int *fo, int *io, double xio[2], unsigned char *holdo)
 {
-    int b[3], q, d, found = 0;
-    double best = rad + c->tlen[k]; /* (edge slaves score distance plus the part of their strip uncovered) */
+    int b[3], q, d, found = 0, won = 0;
+    double best = rad + c->tlen[k], tie = JAMFE__TIE * m->h_contact; /* (edge slaves score distance plus the
+                                                                        part of their strip uncovered) */
     unsigned char h = 0, hfound = 0;
     if (hint_f >= 0 && c->tlen[k] == 0 && !(holdo && *holdo) &&
         jamfe__try_facet(m, c, F, k, p, hint_f, hint_i, 0.02, 0, &best, xio, &h)) {
@@ -6233,12 +6279,18 @@ static int jamfe__closest(jamfe_model *m, jamfe__cwork *c, const double F[9], in
     }
     q = b[0] + c->nb[0] * (b[1] + c->nb[1] * b[2]);
     for (d = c->cell_start[q]; d < c->cell_start[q + 1]; d++) {
-        int f = c->cell_list[d] / 27, img = c->cell_list[d] % 27;
-        if (jamfe__try_facet(m, c, F, k, p, f, img, 1e-6, 1, &best, xio, &h)) {
+        int e = c->cell_list[d], f = e / 27, img = e % 27;
+        double dist = found ? best + tie : best, xi[2];
+        if (jamfe__try_facet(m, c, F, k, p, f, img, 1e-6, 1, &dist, xi, &h) &&
+            (!found || dist < best - tie || (jamfe__facets_meet(m, c, f, won / 27) ? dist < best : e < won))) {
             *fo = f;
             *io = img;
+            xio[0] = xi[0];
+            xio[1] = xi[1];
             hfound = h;
             found = 1;
+            best = dist;
+            won = e;
         }
     }
     if (holdo) *holdo = hfound;

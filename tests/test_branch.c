@@ -170,10 +170,10 @@ void test_branch(void)
     jamfe_model_free(&m);
     jamfe_mesh_free(&me);
     {   /* the discrete problem's symmetry at the Step C state: square R = t/2
-           has all three; square R = 0 none, its corners' contact is not
-           mirror-symmetric (theory 7.7) */
+           and R = 0 have all three (R = 0 failed all three while the state's
+           reflection sent both slaves of a corner node to one: theory 7.7) */
         static const double Rs[2] = {0.5, 0.0};
-        static const int want[2] = {7, 0};
+        static const int want[2] = {7, 7};
         for (k = 0; k < 2; k++) {
             jamfe_solver_opts so = {0};
             jamfe_state C;

@@ -8,7 +8,7 @@
 
 #define MUP (0.6 * 101e3)
 
-static int stepc_xy(int newton, double Fh[9], int *increments, double *sxy)
+static int stepc_xy(int newton, int linsolver, double Fh[9], int *increments, double *sxy)
 {
     jamfe_solver_opts so = {0};
     jamfe_solver_stats st = {0};
@@ -17,6 +17,7 @@ static int stepc_xy(int newton, double Fh[9], int *increments, double *sxy)
     jamfe_result r;
     double ds[9];
     so.newton = newton;
+    so.linsolver = linsolver;
     if (th_paper_rve(&m, JAMFE_RVE_STAGGERED, 0, 4, JAMFE_FRICTION_PENALTY, 0, NULL, &anchor) != JAMFE_OK) return -1;
     r = th_stepc_mode(&m, anchor, &so, 1, 2e-3, &st, NULL, Fh, ds);
     *increments = st.increments;
@@ -30,8 +31,8 @@ void test_stepc(void)
     double Fk[9], Ff[9], sk = 0, sf = 0, dF = 0;
     int nk = 0, nf = 0, rk, rf, k;
     if (th_quick) return; /* (valgrind: two Step C of the staggered cell at mesh 4 take minutes there) */
-    rk = stepc_xy(JAMFE_NEWTON_KEEP, Fk, &nk, &sk);
-    rf = stepc_xy(JAMFE_NEWTON_FULL, Ff, &nf, &sf);
+    rk = stepc_xy(JAMFE_NEWTON_KEEP, JAMFE_LINSOLVE_AUTO, Fk, &nk, &sk);
+    rf = stepc_xy(JAMFE_NEWTON_FULL, JAMFE_LINSOLVE_AUTO, Ff, &nf, &sf);
     for (k = 0; k < 9; k++) dF = fmax(dF, fabs(Fk[k] - Ff[k]));
     th_check(rk == JAMFE_OK && rf == JAMFE_OK && nk == 20 && nf == nk,
              "Step C: kept factors and full Newton take the same equal increments (staggered R = 0, mesh 4)",
@@ -40,4 +41,21 @@ void test_stepc(void)
     th_check(rk == JAMFE_OK && rf == JAMFE_OK && fabs(sk - sf) < 1e-6 * MUP,
              "Step C: ... and the xy stress that follows (2e-3, 4 increments) agrees to 1e-6 mu p",
              "ds_xy %.9g and %.9g mu p", sk / MUP, sf / MUP);
+    {   /* other linear solvers, other rounding: this Step C breaks the x -> -x
+           symmetry (F^h_xy = +-1.25e-5) where the slaves above the junctions
+           of two lower fibres choose between them, a tie that rounding
+           decided until jamfe__closest broke it by index (the UMFPACK and
+           LAPACK builds ended at F^h_xy = -8.5e-6 and +8.7e-6) */
+        static const int ls[2] = {JAMFE_LINSOLVE_BANDED, JAMFE_LINSOLVE_DENSE};
+        for (k = 0; k < 2; k++) {
+            double Fs[9], ss = 0, d = 0;
+            int ns = 0, q, rs = stepc_xy(JAMFE_NEWTON_KEEP, ls[k], Fs, &ns, &ss);
+            for (q = 0; q < 9; q++) d = fmax(d, fabs(Fs[q] - Fk[q]));
+            th_check(rs == JAMFE_OK && rk == JAMFE_OK && d < 1e-11 && fabs(ss - sk) < 1e-6 * MUP,
+                     k == 0 ? "Step C: ... and the banded LU gives the same F^h and xy stress"
+                                        : "Step C: ... and so does the dense LU",
+                     "max |F^h - F^h(auto)| = %.3g (F^h_xy %.6g and %.6g), ds_xy %.9g and %.9g mu p", d, Fs[1], Fk[1],
+                     ss / MUP, sk / MUP);
+        }
+    }
 }
