@@ -4229,11 +4229,11 @@ static int jamfe__mirror_state(const jamfe_model *m, jamfe_state *s, int a)
     const jamfe_mesh *me = &m->mesh;
     const double(*qc)[2] = jamfe__quad_corner;
     int nn = me->n_nodes, ns = m->n_slaves, nf = m->n_facets, i, k, f, ok = 0;
-    int *pi = NULL, *slave_of = NULL, *fmap = NULL, *T = NULL, *nstart = NULL, *nlist = NULL, *ci = NULL, *ch = NULL;
+    int *pi = NULL, *fill = NULL, *fmap = NULL, *T = NULL, *nstart = NULL, *nlist = NULL, *ci = NULL, *ch = NULL;
     double *wk = NULL, *u2 = NULL, *x2 = NULL, c[3], Ai[9], N[9];
     if (!jamfe__mirror_frame(m, a, c, Ai, N)) return 0;
     pi = (int *)jamfe__calloc((size_t)nn, sizeof(int));
-    slave_of = (int *)jamfe__calloc((size_t)nn, sizeof(int));
+    fill = (int *)jamfe__calloc((size_t)nn, sizeof(int));
     fmap = (int *)jamfe__calloc((size_t)nf + 1, sizeof(int));
     T = (int *)jamfe__calloc((size_t)nf + 1, sizeof(int));
     nstart = (int *)jamfe__calloc((size_t)nn + 1, sizeof(int));
@@ -4243,7 +4243,7 @@ static int jamfe__mirror_state(const jamfe_model *m, jamfe_state *s, int a)
     wk = (double *)jamfe__calloc(4 * (size_t)nn, sizeof(double));
     u2 = (double *)jamfe__calloc(6 * (size_t)nn, sizeof(double));
     x2 = (double *)jamfe__calloc(7 * (size_t)ns + 1, sizeof(double));
-    if (!pi || !slave_of || !fmap || !T || !nstart || !nlist || !ci || !ch || !wk || !u2 || !x2) goto done;
+    if (!pi || !fill || !fmap || !T || !nstart || !nlist || !ci || !ch || !wk || !u2 || !x2) goto done;
     for (i = 0; i < nn; i++) pi[i] = -1;
     if (!jamfe__mirror_points(me->X, nn, a, c, m->A, Ai, 1e-6 * m->lchar, wk, pi)) goto done;
     for (i = 0; i < nn; i++)
@@ -4252,9 +4252,9 @@ static int jamfe__mirror_state(const jamfe_model *m, jamfe_state *s, int a)
     for (f = 0; f < nf; f++)
         for (k = 0; k < 4; k++) nstart[m->facet[4 * f + k] + 1]++;
     for (i = 0; i < nn; i++) nstart[i + 1] += nstart[i];
-    for (i = 0; i < nn; i++) slave_of[i] = nstart[i]; /* (fill cursor) */
+    for (i = 0; i < nn; i++) fill[i] = nstart[i];
     for (f = 0; f < nf; f++)
-        for (k = 0; k < 4; k++) nlist[slave_of[m->facet[4 * f + k]]++] = f;
+        for (k = 0; k < 4; k++) nlist[fill[m->facet[4 * f + k]]++] = f;
     for (f = 0; f < nf; f++) {
         int n0 = pi[m->facet[4 * f]], q, t;
         fmap[f] = -1;
@@ -4352,7 +4352,7 @@ static int jamfe__mirror_state(const jamfe_model *m, jamfe_state *s, int a)
     ok = 1;
 done:
     JAMFE_FREE(pi);
-    JAMFE_FREE(slave_of);
+    JAMFE_FREE(fill);
     JAMFE_FREE(fmap);
     JAMFE_FREE(T);
     JAMFE_FREE(nstart);
@@ -4368,10 +4368,9 @@ done:
 /* The cell's mirror symmetries that the discrete problem has at the Step
    C state C: the mirror image of C, its contacts searched afresh, carries
    the mirrored stress of C (to JAMFE__MIRROR_EQ x max|s^C|). The geometry
-   can be symmetric while the contact is not: on square fibres (R = 0) the
-   image's forces differ at the fibres' corners, its stress by 4 % of p
-   (the corner slaves' choice of facet is not mirror-symmetric), and the
-   rule is not applied. */
+   can be symmetric while the discrete problem is not (a contact rule that
+   depends on the numbering, such as the ties of jamfe__closest, could make
+   it so); measured, every built-in cell passes at mesh 4. */
 #define JAMFE__MIRROR_EQ 1e-6
 static int jamfe__mirror_verified(jamfe_model *m, const jamfe_state *C)
 {
