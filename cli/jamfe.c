@@ -584,8 +584,8 @@ static void metadata(FILE *f, const options *o, jamfe_model *m, const jamfe_stat
         for (i = 0; i < 3; i++)
             if (geo >> i & 1) fprintf(f, " %s -> -%s", ax[i], ax[i]);
         if (!ok)
-            fprintf(f, "; its contact at the Step C state is not (at the square fibres' corners): no rule"
-                       " (docs/theory.md 7.7)\n");
+            fprintf(f, "; the discrete problem at the Step C state is not (its mirror image does not carry the"
+                       " mirrored s^C): no rule (docs/theory.md 7.7)\n");
         else {
             if (ok != geo) {
                 fprintf(f, "; its contact at the Step C state under");
