@@ -4229,13 +4229,15 @@ static int jamfe__mirror_state(const jamfe_model *m, jamfe_state *s, int a)
     const jamfe_mesh *me = &m->mesh;
     const double(*qc)[2] = jamfe__quad_corner;
     int nn = me->n_nodes, ns = m->n_slaves, nf = m->n_facets, i, k, f, ok = 0;
-    int *pi = NULL, *fill = NULL, *fmap = NULL, *T = NULL, *nstart = NULL, *nlist = NULL, *ci = NULL, *ch = NULL;
+    int *pi = NULL, *fill = NULL, *fmap = NULL, *T = NULL, *cm = NULL, *nstart = NULL, *nlist = NULL, *ci = NULL;
+    int *ch = NULL;
     double *wk = NULL, *u2 = NULL, *x2 = NULL, c[3], Ai[9], N[9];
     if (!jamfe__mirror_frame(m, a, c, Ai, N)) return 0;
     pi = (int *)jamfe__calloc((size_t)nn, sizeof(int));
     fill = (int *)jamfe__calloc((size_t)nn, sizeof(int));
     fmap = (int *)jamfe__calloc((size_t)nf + 1, sizeof(int));
     T = (int *)jamfe__calloc((size_t)nf + 1, sizeof(int));
+    cm = (int *)jamfe__calloc(4 * (size_t)nf + 1, sizeof(int));
     nstart = (int *)jamfe__calloc((size_t)nn + 1, sizeof(int));
     nlist = (int *)jamfe__calloc(4 * (size_t)nf + 1, sizeof(int));
     ci = (int *)jamfe__calloc((size_t)ns + 1, sizeof(int));
@@ -4243,7 +4245,7 @@ static int jamfe__mirror_state(const jamfe_model *m, jamfe_state *s, int a)
     wk = (double *)jamfe__calloc(4 * (size_t)nn, sizeof(double));
     u2 = (double *)jamfe__calloc(6 * (size_t)nn, sizeof(double));
     x2 = (double *)jamfe__calloc(7 * (size_t)ns + 1, sizeof(double));
-    if (!pi || !fill || !fmap || !T || !nstart || !nlist || !ci || !ch || !wk || !u2 || !x2) goto done;
+    if (!pi || !fill || !fmap || !T || !cm || !nstart || !nlist || !ci || !ch || !wk || !u2 || !x2) goto done;
     for (i = 0; i < nn; i++) pi[i] = -1;
     if (!jamfe__mirror_points(me->X, nn, a, c, m->A, Ai, 1e-6 * m->lchar, wk, pi)) goto done;
     for (i = 0; i < nn; i++)
@@ -4277,20 +4279,19 @@ static int jamfe__mirror_state(const jamfe_model *m, jamfe_state *s, int a)
                 if (fits) {
                     fmap[f] = g;
                     T[f] = t;
+                    memcpy(cm + 4 * f, corner, sizeof corner);
                 }
             }
         }
         if (fmap[f] < 0) goto done;
     }
     /* slaves: a node at a sharp edge has one slave per face, so slave k
-       goes to the slave of the mirrored node on the mirrored facets (every
+       goes to the slave at the mirrored corner of the mirrored facet (every
        facet of k must agree) */
     for (k = 0; k < ns; k++) ci[k] = -1;
     for (f = 0; f < nf; f++)
         for (k = 0; k < 4; k++) {
-            int sl = jamfe__facet_slave(m, f, k), g = fmap[f], j, to = -1;
-            for (j = 0; j < 4; j++)
-                if (sl >= 0 && m->facet[4 * g + j] == pi[m->slave[sl]]) to = jamfe__facet_slave(m, g, j);
+            int sl = jamfe__facet_slave(m, f, k), to = jamfe__facet_slave(m, fmap[f], cm[4 * f + k]);
             if (sl < 0 || to < 0 || (ci[sl] >= 0 && ci[sl] != to)) goto done;
             ci[sl] = to;
         }
@@ -4355,6 +4356,7 @@ done:
     JAMFE_FREE(fill);
     JAMFE_FREE(fmap);
     JAMFE_FREE(T);
+    JAMFE_FREE(cm);
     JAMFE_FREE(nstart);
     JAMFE_FREE(nlist);
     JAMFE_FREE(ci);

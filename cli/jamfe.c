@@ -588,7 +588,7 @@ static void metadata(FILE *f, const options *o, jamfe_model *m, const jamfe_stat
                        " mirrored s^C): no rule (docs/theory.md 7.7)\n");
         else {
             if (ok != geo) {
-                fprintf(f, "; its contact at the Step C state under");
+                fprintf(f, "; the discrete problem at the Step C state under");
                 for (i = 0; i < 3; i++)
                     if (ok >> i & 1) fprintf(f, " %s -> -%s", ax[i], ax[i]);
                 fprintf(f, " only");

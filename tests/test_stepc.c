@@ -53,7 +53,7 @@ void test_stepc(void)
             for (q = 0; q < 9; q++) d = fmax(d, fabs(Fs[q] - Fk[q]));
             th_check(rs == JAMFE_OK && rk == JAMFE_OK && d < 1e-11 && fabs(ss - sk) < 1e-6 * MUP,
                      k == 0 ? "Step C: ... and the banded LU gives the same F^h and xy stress"
-                                        : "Step C: ... and so does the dense LU",
+                            : "Step C: ... and so does the dense LU",
                      "max |F^h - F^h(auto)| = %.3g (F^h_xy %.6g and %.6g), ds_xy %.9g and %.9g mu p", d, Fs[1], Fk[1],
                      ss / MUP, sk / MUP);
         }
